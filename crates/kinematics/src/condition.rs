@@ -1,0 +1,343 @@
+//! The experimental conditions of the paper (Methods, "Environment", and Table 1).
+//!
+//! A [`Condition`] is plain data: a chain, which of its joints move, the task space the tool point
+//! moves in, the goal zone radius and the episode bounds. A variant (the other arm, the NAO's
+//! wrist point, another goal radius) is a builder call or a name suffix, e.g. `nao4-right-wrist`.
+
+use crate::chain::{Chain, KukaIiwa14, MAX_JOINTS, NaoArm, NaoTool, Side};
+use crate::task_space::TaskSpace;
+use glam::DVec3;
+use std::f64::consts::PI;
+
+/// Maximum joint displacement per step, π/10 rad (Methods, "State and Action Spaces").
+pub const MAX_DISPLACEMENT: f64 = PI / 10.0;
+
+/// The names [`Condition::by_name`] accepts before any `-left|-right|-hand|-wrist` suffix.
+pub const BASE_NAMES: [&str; 6] = ["nao2", "nao4", "kuka2", "kuka4", "kuka7", "nao4-alt"];
+
+/// Error for a condition name that is not known.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "unknown condition `{name}`: allowed are {allowed} (NAO names may end in -left|-right and -hand|-wrist)",
+    allowed = BASE_NAMES.join(", ")
+)]
+pub struct UnknownCondition {
+    pub name: String,
+}
+
+/// One reaching task: a chain with some joints moving and the others held at zero.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Condition {
+    name: String,
+    chain: Chain,
+    /// Indices into the full chain of the joints that move, in chain order.
+    active: Vec<usize>,
+    /// Limits of the moving joints (radians), same order as `active`.
+    limits: Vec<(f64, f64)>,
+    task: TaskSpace,
+    goal_radius: f64,
+    max_displacement: f64,
+    steps_max: usize,
+    n_train: usize,
+}
+
+impl Condition {
+    fn new(
+        name: &str,
+        chain: Chain,
+        active: &[usize],
+        task: TaskSpace,
+        goal_radius: f64,
+        steps_max: usize,
+        n_train: usize,
+    ) -> Self {
+        let full = chain.limits();
+        Condition {
+            name: name.to_owned(),
+            chain,
+            active: active.to_vec(),
+            limits: active.iter().map(|&j| full[j]).collect(),
+            task,
+            goal_radius,
+            max_displacement: MAX_DISPLACEMENT,
+            steps_max,
+            n_train,
+        }
+    }
+
+    fn nao(name: &str, active: &[usize], task: TaskSpace, steps_max: usize, n: usize) -> Self {
+        let arm = NaoArm {
+            side: Side::Left,
+            tool: NaoTool::Hand,
+        };
+        Self::new(name, Chain::Nao(arm), active, task, 0.0175, steps_max, n)
+    }
+
+    fn kuka(name: &str, active: &[usize], task: TaskSpace, n: usize) -> Self {
+        Self::new(name, Chain::Kuka(KukaIiwa14), active, task, 0.150, 60, n)
+    }
+
+    /// NAO 2 DoF: ShoulderRoll and ElbowRoll of the left arm; the hand moves in the plane
+    /// z = 87.69 mm, so the task space is (x, y). GZR 17.5 mm, Steps_max 20, N_train 220.
+    pub fn nao2() -> Self {
+        Self::nao("nao2", &[1, 3], TaskSpace::Plane([0, 1]), 20, 220)
+    }
+
+    /// NAO 4 DoF: all four arm joints, 3-D task space. Steps_max 40, N_train 2200.
+    pub fn nao4() -> Self {
+        Self::nao("nao4", &[0, 1, 2, 3], TaskSpace::Space, 40, 2200)
+    }
+
+    /// NAO 4 DoF as modelled by the public code base descended from the authors' (see
+    /// [`Chain::NaoShifted`]): right arm, wrist point, positions relative to the shoulder.
+    pub fn nao4_alt() -> Self {
+        let arm = NaoArm {
+            side: Side::Right,
+            tool: NaoTool::Wrist,
+        };
+        let mut c = Self::nao4();
+        c.name = "nao4-alt".into();
+        c.chain = Chain::NaoShifted(arm);
+        c.limits = c.active.iter().map(|&j| c.chain.limits()[j]).collect();
+        c
+    }
+
+    /// KUKA 2 DoF: A2 and A4, the others at zero; the flange moves in the x-z plane.
+    /// GZR 150 mm, Steps_max 60, N_train 380.
+    pub fn kuka2() -> Self {
+        Self::kuka("kuka2", &[1, 3], TaskSpace::Plane([0, 2]), 380)
+    }
+
+    /// KUKA 4 DoF: A1–A4, the others at zero. N_train 2600.
+    pub fn kuka4() -> Self {
+        Self::kuka("kuka4", &[0, 1, 2, 3], TaskSpace::Space, 2600)
+    }
+
+    /// KUKA 7 DoF: all seven joints. N_train 2600.
+    pub fn kuka7() -> Self {
+        Self::kuka("kuka7", &[0, 1, 2, 3, 4, 5, 6], TaskSpace::Space, 2600)
+    }
+
+    /// The five conditions of the paper, in the paper's order.
+    pub fn paper() -> [Condition; 5] {
+        [
+            Self::nao2(),
+            Self::nao4(),
+            Self::kuka2(),
+            Self::kuka4(),
+            Self::kuka7(),
+        ]
+    }
+
+    /// Looks a condition up by name: one of [`BASE_NAMES`], for NAO optionally followed by
+    /// `-left`/`-right` and `-hand`/`-wrist` (e.g. `nao2-right-wrist`).
+    pub fn by_name(name: &str) -> Result<Self, UnknownCondition> {
+        let unknown = || UnknownCondition {
+            name: name.to_owned(),
+        };
+        let (base, rest) = BASE_NAMES
+            .iter()
+            .filter(|b| name.starts_with(*b))
+            .max_by_key(|b| b.len())
+            .map(|b| (*b, &name[b.len()..]))
+            .ok_or_else(unknown)?;
+        let mut cond = match base {
+            "nao2" => Self::nao2(),
+            "nao4" => Self::nao4(),
+            "nao4-alt" => Self::nao4_alt(),
+            "kuka2" => Self::kuka2(),
+            "kuka4" => Self::kuka4(),
+            "kuka7" => Self::kuka7(),
+            _ => return Err(unknown()),
+        };
+        let is_nao = matches!(cond.chain, Chain::Nao(_) | Chain::NaoShifted(_));
+        for suffix in rest.split('-').filter(|s| !s.is_empty()) {
+            cond = match (suffix, is_nao) {
+                ("left", true) => cond.with_side(Side::Left),
+                ("right", true) => cond.with_side(Side::Right),
+                ("hand", true) => cond.with_tool(NaoTool::Hand),
+                ("wrist", true) => cond.with_tool(NaoTool::Wrist),
+                _ => return Err(unknown()),
+            };
+        }
+        if !rest.is_empty() && !rest.starts_with('-') {
+            return Err(unknown());
+        }
+        cond.name = name.to_owned();
+        Ok(cond)
+    }
+
+    /// The same condition on the other NAO arm (no effect on the KUKA). The moving joints'
+    /// limits follow the arm.
+    pub fn with_side(mut self, side: Side) -> Self {
+        if let Chain::Nao(arm) | Chain::NaoShifted(arm) = &mut self.chain {
+            arm.side = side;
+        }
+        let full = self.chain.limits();
+        self.limits = self.active.iter().map(|&j| full[j]).collect();
+        self
+    }
+
+    /// The same condition with another NAO tool point (no effect on the KUKA).
+    pub fn with_tool(mut self, tool: NaoTool) -> Self {
+        if let Chain::Nao(arm) | Chain::NaoShifted(arm) = &mut self.chain {
+            arm.tool = tool;
+        }
+        self
+    }
+
+    /// The same condition with another goal zone radius (metres).
+    pub fn with_goal_radius(mut self, radius: f64) -> Self {
+        self.goal_radius = radius;
+        self
+    }
+
+    /// The same condition with other episode bounds.
+    pub fn with_episode_bounds(mut self, steps_max: usize, n_train: usize) -> Self {
+        self.steps_max = steps_max;
+        self.n_train = n_train;
+        self
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+    /// Number of moving joints (the DoF of the condition).
+    pub fn dof(&self) -> usize {
+        self.active.len()
+    }
+    /// Indices of the moving joints in the full chain.
+    pub fn active_joints(&self) -> &[usize] {
+        &self.active
+    }
+    /// Names of the moving joints, in order.
+    pub fn active_joint_names(&self) -> Vec<&'static str> {
+        let names = self.chain.joint_names();
+        self.active.iter().map(|&j| names[j]).collect()
+    }
+    /// Limits (radians) of the moving joints, in order.
+    pub fn limits(&self) -> &[(f64, f64)] {
+        &self.limits
+    }
+    pub fn task_space(&self) -> TaskSpace {
+        self.task
+    }
+    /// Dimension of the task space: 2 for the 2 DoF conditions, 3 otherwise.
+    pub fn task_dim(&self) -> usize {
+        self.task.dim()
+    }
+    /// Goal zone radius (GZR) in metres.
+    pub fn goal_radius(&self) -> f64 {
+        self.goal_radius
+    }
+    /// Maximum joint displacement per step (radians).
+    pub fn max_displacement(&self) -> f64 {
+        self.max_displacement
+    }
+    /// Episode length limit Steps_max used by the experiments.
+    pub fn steps_max(&self) -> usize {
+        self.steps_max
+    }
+    /// Training (and test) set size N_train used by the experiments.
+    pub fn n_train(&self) -> usize {
+        self.n_train
+    }
+
+    /// Clips the moving joints `q` to their limits, in place.
+    pub fn clamp_to_limits(&self, q: &mut [f64]) {
+        for (x, &(lo, hi)) in q.iter_mut().zip(&self.limits) {
+            *x = x.clamp(lo, hi);
+        }
+    }
+
+    /// Whether every moving joint of `q` lies within its limits.
+    pub fn within_limits(&self, q: &[f64]) -> bool {
+        q.iter()
+            .zip(&self.limits)
+            .all(|(&x, &(lo, hi))| (lo..=hi).contains(&x))
+    }
+
+    /// Tool point in the chain's base frame (metres) for the moving joints `q`; the other
+    /// joints are at zero. No clipping, no allocation.
+    pub fn tool_point(&self, q: &[f64]) -> DVec3 {
+        debug_assert_eq!(q.len(), self.active.len());
+        let mut full = [0.0; MAX_JOINTS];
+        for (&j, &x) in self.active.iter().zip(q) {
+            full[j] = x;
+        }
+        self.chain.position(&full[..self.chain.joints()])
+    }
+
+    /// Tool point in task-space coordinates (length [`Condition::task_dim`]) written to `out`.
+    pub fn task_point(&self, q: &[f64], out: &mut [f64]) {
+        self.task.project(self.tool_point(q), out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_resolve_and_unknown_names_list_the_allowed_ones() {
+        for name in BASE_NAMES {
+            assert_eq!(Condition::by_name(name).unwrap().name(), name);
+        }
+        let c = Condition::by_name("nao2-right-wrist").unwrap();
+        assert_eq!(
+            c.chain(),
+            &Chain::Nao(NaoArm {
+                side: Side::Right,
+                tool: NaoTool::Wrist
+            })
+        );
+        assert_eq!(c.limits(), &[(-1.3265, 0.3142), (0.0349, 1.5446)]);
+        for bad in ["nao3", "kuka7-right", "nao2x", "nao2-up", ""] {
+            let err = Condition::by_name(bad).unwrap_err().to_string();
+            assert!(err.contains("kuka7") && err.contains(bad), "{err}");
+        }
+    }
+
+    #[test]
+    fn conditions_move_the_joints_the_paper_names() {
+        assert_eq!(
+            Condition::nao2().active_joint_names(),
+            ["ShoulderRoll", "ElbowRoll"]
+        );
+        assert_eq!(Condition::kuka2().active_joint_names(), ["A2", "A4"]);
+        assert_eq!(
+            Condition::kuka4().active_joint_names(),
+            ["A1", "A2", "A3", "A4"]
+        );
+        assert_eq!(Condition::kuka7().dof(), 7);
+        assert_eq!(Condition::nao4().dof(), 4);
+        for c in Condition::paper() {
+            assert_eq!(c.task_dim(), if c.dof() == 2 { 2 } else { 3 });
+            assert_eq!(c.max_displacement(), PI / 10.0);
+        }
+    }
+
+    #[test]
+    fn two_dof_conditions_stay_in_their_plane() {
+        let nao = Condition::nao2();
+        let kuka = Condition::kuka2();
+        for q in [[0.3, -0.5], [1.2, -1.5], [-0.3, -0.04]] {
+            assert!((nao.tool_point(&q).z - 0.08769).abs() < 1e-12);
+            assert!(kuka.tool_point(&[q[0] * 2.0, q[1]]).y.abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn clamping_respects_limits() {
+        let c = Condition::kuka2();
+        let mut q = [5.0, -5.0];
+        assert!(!c.within_limits(&q));
+        c.clamp_to_limits(&mut q);
+        assert!(c.within_limits(&q));
+        let lim = 120f64.to_radians();
+        assert_eq!(q, [lim, -lim]);
+    }
+}

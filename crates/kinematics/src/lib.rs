@@ -1,0 +1,28 @@
+//! Forward kinematics of the NAO arm and the KUKA LBR iiwa 14 R820, the five reaching conditions
+//! of Harnack et al. (2022), their task-space geometry and their datasets.
+//!
+//! Invariants:
+//! * f64 throughout, metres and radians; chains evaluate exactly the joint vector given (clipping
+//!   to joint limits belongs to the environment) and allocate nothing per evaluation.
+//! * Every random draw is seeded and portable (ChaCha8, one stream per purpose).
+//! * This crate knows nothing of learning.
+//!
+//! ```
+//! use feedfreq_kinematics::Condition;
+//! let kuka = Condition::by_name("kuka7").unwrap();
+//! let p = kuka.tool_point(&[0.0; 7]);
+//! assert!((p.z - 1.306).abs() < 1e-12); // arm straight up
+//! ```
+
+pub mod boundary;
+pub mod chain;
+pub mod condition;
+pub mod dataset;
+pub mod sampling;
+pub mod task_space;
+
+pub use chain::{Chain, KukaIiwa14, NaoArm, NaoTool, Side};
+pub use condition::{Condition, UnknownCondition};
+pub use dataset::{Dataset, Datasets, Split, distance};
+pub use glam::DVec3;
+pub use task_space::{TaskBox, TaskSpace};

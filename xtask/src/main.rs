@@ -1,0 +1,55 @@
+//! `cargo xtask`: the project's commands, wiring the library crates together.
+//!
+//! Every command reports a bad argument as one line naming what was wrong and what is allowed,
+//! with a non-zero exit code, never a panic.
+
+mod fk;
+mod table1;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "cargo xtask",
+    about = "feedfreq: reproduce Harnack et al. (2022) and poke at its parts"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Regenerate a paper table or figure.
+    Reproduce {
+        /// `table1`.
+        target: String,
+        /// Where outputs go.
+        #[arg(long, default_value = "results")]
+        out_dir: PathBuf,
+    },
+    /// Print the end-effector position (metres, base frame) of a condition's chain.
+    Fk(fk::FkArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Reproduce { target, out_dir } => match target.as_str() {
+            "table1" => table1::run(&out_dir),
+            other => Err(anyhow::anyhow!(
+                "unknown target `{other}`: allowed are table1"
+            )),
+        },
+        Command::Fk(args) => fk::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
