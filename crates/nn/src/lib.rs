@@ -1,1 +1,45 @@
-//! placeholder
+//! A small multilayer perceptron with PyTorch-faithful Adam, built for online learning one sample
+//! at a time, as the actor and critic of Harnack et al. (2022) are trained (Methods, "The
+//! Controller": two separate MLPs, inputs and outputs scaled to [-1, 1], linear output, Adam,
+//! PyTorch 1.10).
+//!
+//! Invariants:
+//! * f32 parameters and arithmetic (PyTorch's default dtype).
+//! * Initialisation identical in distribution to `nn.Linear`'s default.
+//! * After construction, [`Mlp::forward`], [`Mlp::backward_mse`], [`Adam::step`] and
+//!   [`Mlp::zero_grad`] allocate nothing: all workspace is owned by the network.
+//! * Sequential: nothing here spawns threads (faer is called with `Par::Seq`).
+//! * Deterministic: the same seed and inputs give bit-identical parameters on one build.
+//!
+//! Why hand-written: no crate of the ecosystem offers a batch-size-1 MLP with PyTorch's exact
+//! initialisation and Adam and without per-call allocation; the products themselves use faer
+//! views and, where faster at these sizes, plain column loops ([`kernel`]).
+//!
+//! ```
+//! use feedfreq_nn::{Activation, Adam, Mlp, MlpShape};
+//! use rand_core::SeedableRng;
+//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+//! let mut critic = Mlp::new(MlpShape::new(7, &[30], 1, Activation::Softplus), &mut rng).unwrap();
+//! let mut adam = Adam::for_mlp(3.3e-3, &critic);
+//! critic.zero_grad();
+//! let v = critic.forward(&[0.0; 7])[0];
+//! critic.backward_mse(&[v + 1.0]);
+//! adam.step(&mut critic);
+//! assert!(critic.forward(&[0.0; 7])[0] > v);
+//! ```
+
+pub mod activation;
+pub mod adam;
+pub mod checkpoint;
+pub mod kernel;
+pub mod mlp;
+pub mod scaling;
+pub mod subnormal;
+
+pub use activation::Activation;
+pub use adam::Adam;
+pub use checkpoint::Checkpoint;
+pub use kernel::Kernel;
+pub use mlp::{Mlp, MlpShape, NnError};
+pub use scaling::BoxScaling;
+pub use subnormal::FlushSubnormals;

@@ -1,0 +1,136 @@
+//! Adam (Kingma and Ba 2015) with PyTorch 1.10's semantics and defaults: β = (0.9, 0.999),
+//! ε = 1e-8, bias correction, no weight decay, no AMSGrad. Per parameter, at step t:
+//!
+//! ```text
+//! m ← β₁ m + (1 − β₁) g
+//! v ← β₂ v + (1 − β₂) g²
+//! p ← p − (lr / (1 − β₁ᵗ)) · m / (√v / √(1 − β₂ᵗ) + ε)
+//! ```
+//!
+//! in this order of operations (PyTorch's single-tensor implementation), with the two bias
+//! corrections computed in f64 and the elementwise work in f32.
+
+use crate::mlp::Mlp;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Adam {
+    pub lr: f64,
+    pub beta1: f64,
+    pub beta2: f64,
+    pub eps: f64,
+    /// Steps taken so far.
+    pub t: u64,
+    m: Vec<f32>,
+    v: Vec<f32>,
+}
+
+impl Adam {
+    /// Adam with PyTorch's defaults for `num_params` parameters.
+    pub fn new(lr: f64, num_params: usize) -> Adam {
+        Adam {
+            lr,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+            t: 0,
+            m: vec![0.0; num_params],
+            v: vec![0.0; num_params],
+        }
+    }
+
+    /// Adam for the parameters of `mlp`.
+    pub fn for_mlp(lr: f64, mlp: &Mlp) -> Adam {
+        Adam::new(lr, mlp.num_params())
+    }
+
+    pub fn num_params(&self) -> usize {
+        self.m.len()
+    }
+
+    /// First and second moment estimates.
+    pub fn moments(&self) -> (&[f32], &[f32]) {
+        (&self.m, &self.v)
+    }
+
+    /// One update of `mlp` from its accumulated gradients (call [`Mlp::zero_grad`] after, as with
+    /// PyTorch's `step` then `zero_grad`).
+    pub fn step(&mut self, mlp: &mut Mlp) {
+        let (params, grads) = mlp.params_and_grads();
+        self.step_slices(params, grads);
+    }
+
+    /// One update of `params` from `grads` (same length as the optimiser's state).
+    pub fn step_slices(&mut self, params: &mut [f32], grads: &[f32]) {
+        assert_eq!(params.len(), self.m.len(), "parameter count");
+        assert_eq!(grads.len(), self.m.len(), "gradient count");
+        self.t += 1;
+        let t = self.t as i32;
+        let bias1 = 1.0 - self.beta1.powi(t);
+        let bias2 = 1.0 - self.beta2.powi(t);
+        let step_size = (self.lr / bias1) as f32;
+        let bias2_sqrt = bias2.sqrt() as f32;
+        // 1 − β is formed in f64 before the cast, as PyTorch passes it as a Python float: in f32,
+        // 1 − 0.999f32 would be off by 1.3e-5 relative.
+        let (b1, b2, eps) = (self.beta1 as f32, self.beta2 as f32, self.eps as f32);
+        let (c1, c2) = ((1.0 - self.beta1) as f32, (1.0 - self.beta2) as f32);
+        for (((p, &g), m), v) in params
+            .iter_mut()
+            .zip(grads)
+            .zip(&mut self.m)
+            .zip(&mut self.v)
+        {
+            *m = b1 * *m + c1 * g;
+            *v = b2 * *v + c2 * g * g;
+            let denom = v.sqrt() / bias2_sqrt + eps;
+            *p -= step_size * (*m / denom);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// f(p) = (p − 3)², p₀ = 0, lr = 0.1, worked by hand:
+    /// step 1: g = −6; m = −0.6; v = 0.036; step size 0.1/0.1 = 1;
+    ///         denom = √0.036/√0.001 + 1e-8 = 6.00000001; p₁ = 0.6/6.00000001 = 0.0999999998.
+    /// step 2: g = 2(0.1 − 3) = −5.8; m = −0.54 − 0.58 = −1.12; v = 0.035964 + 0.03364 = 0.069604;
+    ///         step size 0.1/0.19 = 0.5263158; denom = 0.2638257/0.0447102 = 5.900797;
+    ///         p₂ = 0.1 + 0.5263158·1.12/5.900797 = 0.1998973.
+    /// step 3: g = 2(0.1998973 − 3) = −5.6002054; m = −1.008 − 0.5600205 = −1.5680205;
+    ///         v = 0.069534396 + 0.031362301 = 0.100896697; step size 0.1/0.271 = 0.3690037;
+    ///         denom = 0.3176424/0.0547449 = 5.802231;
+    ///         p₃ = 0.1998973 + 0.3690037·1.5680205/5.802231 = 0.2996185.
+    #[test]
+    fn three_steps_on_a_quadratic_match_the_hand_computation() {
+        let mut adam = Adam::new(0.1, 1);
+        let mut p = [0.0f32];
+        let want = [0.099_999_999_8, 0.199_897_3, 0.299_618_5];
+        for w in want {
+            let g = [2.0 * (p[0] - 3.0)];
+            adam.step_slices(&mut p, &g);
+            assert!((f64::from(p[0]) - w).abs() < 3e-7, "{} vs {w}", p[0]);
+        }
+        assert_eq!(adam.t, 3);
+    }
+
+    #[test]
+    fn zero_gradient_leaves_fresh_parameters_alone() {
+        let mut adam = Adam::new(0.01, 3);
+        let mut p = [1.0f32, -2.0, 0.5];
+        adam.step_slices(&mut p, &[0.0; 3]);
+        assert_eq!(p, [1.0, -2.0, 0.5]);
+    }
+
+    #[test]
+    fn first_step_moves_each_parameter_by_about_lr_against_its_gradient_sign() {
+        let mut adam = Adam::new(0.01, 3);
+        let mut p = [0.0f32; 3];
+        adam.step_slices(&mut p, &[5.0, -0.001, 100.0]);
+        for (x, s) in p.iter().zip([-1.0, 1.0, -1.0]) {
+            assert!((x - s * 0.01).abs() < 1e-5, "{x}");
+        }
+    }
+}

@@ -1,0 +1,170 @@
+//! The three products of a dense layer at batch size 1, on column-major weights `W` (n_out × n_in):
+//!
+//! * forward  `y = W x + b`
+//! * backward `dx = Wᵀ dy`
+//! * gradient `dW += dy xᵀ`, `db += dy`
+//!
+//! Two implementations with identical contracts: [`Kernel::Faer`] calls
+//! `faer::linalg::matmul::matmul` (sequential), [`Kernel::Columns`] is a plain loop over
+//! contiguous columns that the compiler vectorises for the baseline target. Measured with
+//! `cargo bench -p feedfreq-nn` (`docs/PERFORMANCE.md`), faer is as fast or faster for the actor
+//! shapes and within 10 % for the tiny critics, so networks default to `Faer`; both are tested
+//! to agree. All buffers are preallocated by the caller; nothing here allocates.
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, ColMut, ColRef, MatMut, MatRef, Par};
+use serde::{Deserialize, Serialize};
+
+/// Which implementation of the layer products a network uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Kernel {
+    /// faer's matmul, `Par::Seq` (the default).
+    #[default]
+    Faer,
+    /// Column loops.
+    Columns,
+}
+
+/// Number of independent accumulators of [`dot`]: enough for the compiler to keep a vector
+/// register of partial sums.
+const LANES: usize = 8;
+
+/// `y = W x + b`. `w.len() == y.len() * x.len()`, column-major.
+#[inline]
+pub fn forward(kernel: Kernel, w: &[f32], b: &[f32], x: &[f32], y: &mut [f32]) {
+    let (n_out, n_in) = (y.len(), x.len());
+    debug_assert_eq!(w.len(), n_out * n_in);
+    y.copy_from_slice(b);
+    match kernel {
+        Kernel::Faer => matmul(
+            ColMut::from_slice_mut(y),
+            Accum::Add,
+            MatRef::from_column_major_slice(w, n_out, n_in),
+            ColRef::from_slice(x),
+            1.0,
+            Par::Seq,
+        ),
+        Kernel::Columns => {
+            for (col, &xj) in w.chunks_exact(n_out).zip(x) {
+                for (yi, &wij) in y.iter_mut().zip(col) {
+                    *yi += wij * xj;
+                }
+            }
+        }
+    }
+}
+
+/// `dx = Wᵀ dy`.
+#[inline]
+pub fn backward(kernel: Kernel, w: &[f32], dy: &[f32], dx: &mut [f32]) {
+    let (n_out, n_in) = (dy.len(), dx.len());
+    debug_assert_eq!(w.len(), n_out * n_in);
+    match kernel {
+        Kernel::Faer => matmul(
+            ColMut::from_slice_mut(dx),
+            Accum::Replace,
+            MatRef::from_column_major_slice(w, n_out, n_in).transpose(),
+            ColRef::from_slice(dy),
+            1.0,
+            Par::Seq,
+        ),
+        Kernel::Columns => {
+            for (dxj, col) in dx.iter_mut().zip(w.chunks_exact(n_out)) {
+                *dxj = dot(col, dy);
+            }
+        }
+    }
+}
+
+/// `dW += dy xᵀ` and `db += dy`.
+#[inline]
+pub fn accumulate_gradient(kernel: Kernel, dw: &mut [f32], db: &mut [f32], dy: &[f32], x: &[f32]) {
+    let (n_out, n_in) = (dy.len(), x.len());
+    debug_assert_eq!(dw.len(), n_out * n_in);
+    for (g, &d) in db.iter_mut().zip(dy) {
+        *g += d;
+    }
+    match kernel {
+        Kernel::Faer => matmul(
+            MatMut::from_column_major_slice_mut(dw, n_out, n_in),
+            Accum::Add,
+            ColRef::from_slice(dy),
+            ColRef::from_slice(x).transpose(),
+            1.0,
+            Par::Seq,
+        ),
+        Kernel::Columns => {
+            for (col, &xj) in dw.chunks_exact_mut(n_out).zip(x) {
+                for (g, &d) in col.iter_mut().zip(dy) {
+                    *g += d * xj;
+                }
+            }
+        }
+    }
+}
+
+/// Dot product with [`LANES`] partial sums (a fixed order, so results are reproducible).
+#[inline]
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; LANES];
+    let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (xa, xb) in ca.zip(cb) {
+        for k in 0..LANES {
+            acc[k] += xa[k] * xb[k];
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ra.iter().zip(rb) {
+        tail += x * y;
+    }
+    acc.iter().sum::<f32>() + tail
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn data(n: usize, seed: u32) -> Vec<f32> {
+        (0..n)
+            .map(|i| {
+                ((i as u32).wrapping_mul(2_654_435_761).wrapping_add(seed) % 1000) as f32 / 500.0
+                    - 1.0
+            })
+            .collect()
+    }
+
+    #[test]
+    fn faer_and_column_kernels_agree() {
+        for (n_out, n_in) in [(1, 1), (7, 10), (60, 7), (95, 100), (1, 60), (13, 9)] {
+            let w = data(n_out * n_in, 1);
+            let b = data(n_out, 2);
+            let x = data(n_in, 3);
+            let dy = data(n_out, 4);
+            let mut outs = Vec::new();
+            for k in [Kernel::Faer, Kernel::Columns] {
+                let mut y = vec![0.0; n_out];
+                let mut dx = vec![0.0; n_in];
+                let mut dw = data(n_out * n_in, 5);
+                let mut db = data(n_out, 6);
+                forward(k, &w, &b, &x, &mut y);
+                backward(k, &w, &dy, &mut dx);
+                accumulate_gradient(k, &mut dw, &mut db, &dy, &x);
+                outs.push([y, dx, dw, db]);
+            }
+            for (a, b) in outs[0].iter().zip(&outs[1]) {
+                for (p, q) in a.iter().zip(b) {
+                    assert!(
+                        (p - q).abs() <= 1e-5 * (1.0 + p.abs()),
+                        "{n_out}x{n_in}: {p} vs {q}"
+                    );
+                }
+            }
+            // And both against a naive definition of the forward product.
+            for i in 0..n_out {
+                let want = b[i] + (0..n_in).map(|j| w[j * n_out + i] * x[j]).sum::<f32>();
+                assert!((outs[1][0][i] - want).abs() < 1e-4);
+            }
+        }
+    }
+}

@@ -1,0 +1,445 @@
+//! The multilayer perceptron: dense layers, one hidden activation, linear output, f32.
+//!
+//! All parameters live in one contiguous buffer, `[W₀, b₀, W₁, b₁, …]`, each `Wₗ` column-major
+//! (n_out × n_in) and exposed as a faer [`MatRef`]; gradients mirror that buffer. One buffer means
+//! the optimiser runs over a single slice and a checkpoint is a single vector. The forward pass
+//! keeps every layer's pre-activation and output in preallocated workspace, which the backward
+//! pass of the same sample reads; after [`Mlp::new`] nothing allocates.
+
+use crate::activation::Activation;
+use crate::kernel::{self, Kernel};
+use faer::MatRef;
+use rand_core::Rng;
+use serde::{Deserialize, Serialize};
+
+/// Architecture of a network.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MlpShape {
+    pub inputs: usize,
+    /// Widths of the hidden layers (1 to 3 in the paper's search space).
+    pub hidden: Vec<usize>,
+    pub outputs: usize,
+    pub activation: Activation,
+}
+
+/// Why a shape or a file cannot make a network.
+#[derive(Debug, thiserror::Error)]
+pub enum NnError {
+    #[error("invalid network shape: {0}")]
+    Shape(String),
+    #[error("{path}: {message}")]
+    File { path: String, message: String },
+}
+
+impl MlpShape {
+    pub fn new(inputs: usize, hidden: &[usize], outputs: usize, activation: Activation) -> Self {
+        MlpShape {
+            inputs,
+            hidden: hidden.to_vec(),
+            outputs,
+            activation,
+        }
+    }
+
+    /// Layer widths from input to output.
+    pub fn widths(&self) -> Vec<usize> {
+        let mut w = vec![self.inputs];
+        w.extend(&self.hidden);
+        w.push(self.outputs);
+        w
+    }
+
+    /// Number of weights and biases.
+    pub fn num_params(&self) -> usize {
+        self.widths().windows(2).map(|p| p[0] * p[1] + p[1]).sum()
+    }
+
+    /// Multiply-adds of one forward pass (`Σ n_in·n_out`).
+    pub fn forward_macs(&self) -> usize {
+        self.widths().windows(2).map(|p| p[0] * p[1]).sum()
+    }
+
+    /// Checks that every width is positive and the hidden layers number 1 to 3.
+    pub fn validate(&self) -> Result<(), NnError> {
+        if !(1..=3).contains(&self.hidden.len()) {
+            return Err(NnError::Shape(format!(
+                "{} hidden layers, allowed are 1 to 3",
+                self.hidden.len()
+            )));
+        }
+        if self.widths().contains(&0) {
+            return Err(NnError::Shape(format!(
+                "a zero width in {:?}",
+                self.widths()
+            )));
+        }
+        Ok(())
+    }
+}
+
+impl std::fmt::Display for MlpShape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let w: Vec<String> = self.widths().iter().map(|x| x.to_string()).collect();
+        write!(f, "{} {}", w.join("-"), self.activation.name())
+    }
+}
+
+/// Offsets of one layer's weights and biases in the parameter buffer, and of its input and
+/// pre-activation in the workspace.
+#[derive(Clone, Copy, Debug)]
+struct Layer {
+    n_in: usize,
+    n_out: usize,
+    w: usize,
+    b: usize,
+    input: usize,
+    pre: usize,
+}
+
+/// A multilayer perceptron with gradient buffers and forward/backward workspace.
+#[derive(Clone, Debug)]
+pub struct Mlp {
+    shape: MlpShape,
+    layers: Vec<Layer>,
+    params: Vec<f32>,
+    grads: Vec<f32>,
+    /// Input, then per layer its pre-activation and (hidden layers) its output.
+    work: Vec<f32>,
+    /// Two gradient buffers of the widest layer, used alternately by backward.
+    delta: [Vec<f32>; 2],
+    kernel: Kernel,
+}
+
+impl Mlp {
+    /// A network initialised like PyTorch's `nn.Linear`: weights and biases uniform in
+    /// ±1/√fan_in (kaiming_uniform with a = √5 gives exactly this bound), drawn from `rng` layer
+    /// by layer, weights before biases, each weight matrix in column-major order.
+    pub fn new<R: Rng + ?Sized>(shape: MlpShape, rng: &mut R) -> Result<Mlp, NnError> {
+        let mut mlp = Mlp::zeroed(shape)?;
+        for l in 0..mlp.layers.len() {
+            let layer = mlp.layers[l];
+            let bound = 1.0 / (layer.n_in as f32).sqrt();
+            let (w, b) = (layer.w, layer.b);
+            for p in &mut mlp.params[w..w + layer.n_in * layer.n_out] {
+                *p = symmetric_uniform(rng, bound);
+            }
+            for p in &mut mlp.params[b..b + layer.n_out] {
+                *p = symmetric_uniform(rng, bound);
+            }
+        }
+        Ok(mlp)
+    }
+
+    /// A network of the given shape with all parameters zero (for loading).
+    pub fn zeroed(shape: MlpShape) -> Result<Mlp, NnError> {
+        shape.validate()?;
+        let widths = shape.widths();
+        let mut layers = Vec::new();
+        let (mut p, mut work) = (0, widths[0]);
+        let mut input = 0;
+        for (i, pair) in widths.windows(2).enumerate() {
+            let (n_in, n_out) = (pair[0], pair[1]);
+            let hidden = i + 2 < widths.len();
+            layers.push(Layer {
+                n_in,
+                n_out,
+                w: p,
+                b: p + n_in * n_out,
+                input,
+                pre: work,
+            });
+            p += n_in * n_out + n_out;
+            // A hidden layer's output follows its pre-activation and is the next layer's input.
+            input = work + n_out;
+            work += if hidden { 2 * n_out } else { n_out };
+        }
+        let widest = *widths.iter().max().expect("at least two widths");
+        Ok(Mlp {
+            layers,
+            params: vec![0.0; p],
+            grads: vec![0.0; p],
+            work: vec![0.0; work],
+            delta: [vec![0.0; widest], vec![0.0; widest]],
+            kernel: Kernel::default(),
+            shape,
+        })
+    }
+
+    pub fn shape(&self) -> &MlpShape {
+        &self.shape
+    }
+    pub fn num_params(&self) -> usize {
+        self.params.len()
+    }
+    pub fn params(&self) -> &[f32] {
+        &self.params
+    }
+    pub fn params_mut(&mut self) -> &mut [f32] {
+        &mut self.params
+    }
+    pub fn grads(&self) -> &[f32] {
+        &self.grads
+    }
+    /// Parameters and gradients together, for an optimiser.
+    pub fn params_and_grads(&mut self) -> (&mut [f32], &[f32]) {
+        (&mut self.params, &self.grads)
+    }
+    /// Number of dense layers (hidden layers + 1).
+    pub fn num_layers(&self) -> usize {
+        self.layers.len()
+    }
+    /// Weights of layer `l` as an (n_out × n_in) faer matrix view.
+    pub fn weights(&self, l: usize) -> MatRef<'_, f32> {
+        let layer = self.layers[l];
+        MatRef::from_column_major_slice(&self.params[layer.w..layer.b], layer.n_out, layer.n_in)
+    }
+    /// Biases of layer `l`.
+    pub fn bias(&self, l: usize) -> &[f32] {
+        let layer = self.layers[l];
+        &self.params[layer.b..layer.b + layer.n_out]
+    }
+    /// Which product implementation is in use.
+    pub fn kernel(&self) -> Kernel {
+        self.kernel
+    }
+    /// Switches the product implementation (results agree to rounding; see [`Kernel`]).
+    pub fn set_kernel(&mut self, kernel: Kernel) {
+        self.kernel = kernel;
+    }
+
+    /// Forward pass of one sample; returns the outputs. Keeps the activations for
+    /// [`Mlp::backward`]. `x.len()` must equal the input width.
+    pub fn forward(&mut self, x: &[f32]) -> &[f32] {
+        assert_eq!(x.len(), self.shape.inputs, "input width");
+        let act = self.shape.activation;
+        self.work[..x.len()].copy_from_slice(x);
+        let last = self.layers.len() - 1;
+        for (l, layer) in self.layers.iter().enumerate() {
+            let (inputs, rest) = self.work.split_at_mut(layer.pre);
+            let x = &inputs[layer.input..layer.input + layer.n_in];
+            let (pre, post) = rest.split_at_mut(layer.n_out);
+            let w = &self.params[layer.w..layer.b];
+            let b = &self.params[layer.b..layer.b + layer.n_out];
+            kernel::forward(self.kernel, w, b, x, pre);
+            if l < last {
+                for (a, &z) in post[..layer.n_out].iter_mut().zip(pre.iter()) {
+                    *a = act.apply(z);
+                }
+            }
+        }
+        self.output()
+    }
+
+    /// Outputs of the last forward pass.
+    pub fn output(&self) -> &[f32] {
+        let layer = self.layers[self.layers.len() - 1];
+        &self.work[layer.pre..layer.pre + layer.n_out]
+    }
+
+    /// Backward pass of the last forward sample for the loss gradient `d_output` (∂loss/∂output);
+    /// adds the parameter gradients to the gradient buffer.
+    pub fn backward(&mut self, d_output: &[f32]) {
+        assert_eq!(d_output.len(), self.shape.outputs, "output width");
+        self.delta[0][..d_output.len()].copy_from_slice(d_output);
+        self.backward_from_delta();
+    }
+
+    /// Backward pass of PyTorch's `MSELoss` (mean over outputs) of the last forward sample against
+    /// `target`; adds the gradients and returns the loss.
+    pub fn backward_mse(&mut self, target: &[f32]) -> f32 {
+        let n = self.shape.outputs;
+        assert_eq!(target.len(), n, "target width");
+        let layer = self.layers[self.layers.len() - 1];
+        let out = &self.work[layer.pre..layer.pre + n];
+        let mut loss = 0.0;
+        let scale = 2.0 / n as f32;
+        for ((d, &y), &t) in self.delta[0].iter_mut().zip(out).zip(target) {
+            let e = y - t;
+            loss += e * e;
+            *d = scale * e;
+        }
+        self.backward_from_delta();
+        loss / n as f32
+    }
+
+    /// Backpropagates the output gradient held in `delta[0]`.
+    fn backward_from_delta(&mut self) {
+        let act = self.shape.activation;
+        for (l, layer) in self.layers.iter().enumerate().rev() {
+            let [dy, dx] = &mut self.delta;
+            let dy = &dy[..layer.n_out];
+            let x = &self.work[layer.input..layer.input + layer.n_in];
+            let (dw, db) =
+                self.grads[layer.w..layer.b + layer.n_out].split_at_mut(layer.b - layer.w);
+            kernel::accumulate_gradient(self.kernel, dw, db, dy, x);
+            if l == 0 {
+                break;
+            }
+            let dx = &mut dx[..layer.n_in];
+            kernel::backward(self.kernel, &self.params[layer.w..layer.b], dy, dx);
+            // dx is ∂loss/∂(previous layer's output); through its activation to its pre-activation.
+            let prev = self.layers[l - 1];
+            let pre = &self.work[prev.pre..prev.pre + prev.n_out];
+            for (d, &z) in dx.iter_mut().zip(pre) {
+                *d *= act.derivative(z);
+            }
+            self.delta.swap(0, 1);
+        }
+    }
+
+    /// Sets every gradient to zero (PyTorch's `zero_grad`).
+    pub fn zero_grad(&mut self) {
+        self.grads.fill(0.0);
+    }
+}
+
+/// Uniform in [-bound, bound) from 24 random bits (the f32 mantissa).
+fn symmetric_uniform<R: Rng + ?Sized>(rng: &mut R, bound: f32) -> f32 {
+    let unit = (rng.next_u32() >> 8) as f32 * (1.0 / (1u32 << 24) as f32);
+    (2.0 * unit - 1.0) * bound
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand_chacha::ChaCha8Rng;
+    use rand_core::SeedableRng;
+
+    /// Independent f64 forward pass and MSE loss, straight from the definitions, reading the
+    /// network's f32 parameters through the public faer views.
+    fn reference_loss(mlp: &Mlp, params: &[f64], x: &[f32], target: &[f32]) -> f64 {
+        let shape = mlp.shape();
+        let widths = shape.widths();
+        let mut a: Vec<f64> = x.iter().map(|&v| f64::from(v)).collect();
+        let mut off = 0;
+        for (l, pair) in widths.windows(2).enumerate() {
+            let (n_in, n_out) = (pair[0], pair[1]);
+            let w = &params[off..off + n_in * n_out];
+            let b = &params[off + n_in * n_out..off + n_in * n_out + n_out];
+            off += n_in * n_out + n_out;
+            let mut z: Vec<f64> = (0..n_out)
+                .map(|i| b[i] + (0..n_in).map(|j| w[j * n_out + i] * a[j]).sum::<f64>())
+                .collect();
+            if l + 2 < widths.len() {
+                for v in &mut z {
+                    *v = match shape.activation {
+                        Activation::Relu => v.max(0.0),
+                        Activation::Selu => {
+                            let (lam, alpha) = (1.0507009873554805, 1.6732632423543772);
+                            if *v > 0.0 {
+                                lam * *v
+                            } else {
+                                lam * alpha * v.exp_m1()
+                            }
+                        }
+                        Activation::Softplus => v.exp().ln_1p(),
+                    };
+                }
+            }
+            a = z;
+        }
+        a.iter()
+            .zip(target)
+            .map(|(y, &t)| (y - f64::from(t)).powi(2))
+            .sum::<f64>()
+            / a.len() as f64
+    }
+
+    #[test]
+    fn gradients_match_central_finite_differences() {
+        let mut rng = ChaCha8Rng::seed_from_u64(42);
+        for act in Activation::ALL {
+            for hidden in [&[6][..], &[5, 4], &[4, 6, 3]] {
+                let shape = MlpShape::new(3, hidden, 2, act);
+                let mut mlp = Mlp::new(shape, &mut rng).unwrap();
+                // The weights as faer sees them equal the flat buffer's layout.
+                assert_eq!(mlp.weights(0)[(1, 2)], mlp.params()[2 * hidden[0] + 1]);
+                let x = [0.3f32, -0.7, 0.9];
+                let target = [0.5f32, -0.25];
+                mlp.zero_grad();
+                mlp.forward(&x);
+                let loss = mlp.backward_mse(&target);
+                let p64: Vec<f64> = mlp.params().iter().map(|&p| f64::from(p)).collect();
+                assert!((f64::from(loss) - reference_loss(&mlp, &p64, &x, &target)).abs() < 1e-5);
+                let h = 1e-6;
+                for i in 0..p64.len() {
+                    let mut plus = p64.clone();
+                    plus[i] += h;
+                    let mut minus = p64.clone();
+                    minus[i] -= h;
+                    let fd = (reference_loss(&mlp, &plus, &x, &target)
+                        - reference_loss(&mlp, &minus, &x, &target))
+                        / (2.0 * h);
+                    let g = f64::from(mlp.grads()[i]);
+                    assert!(
+                        (g - fd).abs() <= 1e-4 + 1e-3 * fd.abs(),
+                        "{act:?} {hidden:?} param {i}: backward {g} vs finite difference {fd}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn gradients_accumulate_until_zeroed() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut mlp = Mlp::new(MlpShape::new(2, &[4], 1, Activation::Selu), &mut rng).unwrap();
+        mlp.forward(&[0.1, 0.2]);
+        mlp.backward_mse(&[1.0]);
+        let once = mlp.grads().to_vec();
+        mlp.forward(&[0.1, 0.2]);
+        mlp.backward_mse(&[1.0]);
+        for (a, b) in once.iter().zip(mlp.grads()) {
+            assert!((2.0 * a - b).abs() < 1e-6);
+        }
+        mlp.zero_grad();
+        assert!(mlp.grads().iter().all(|&g| g == 0.0));
+    }
+
+    #[test]
+    fn initialisation_follows_pytorch_bounds() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let shape = MlpShape::new(10, &[100, 95, 30], 7, Activation::Relu);
+        let mlp = Mlp::new(shape.clone(), &mut rng).unwrap();
+        assert_eq!(mlp.num_params(), shape.num_params());
+        assert_eq!(
+            shape.num_params(),
+            10 * 100 + 100 + 100 * 95 + 95 + 95 * 30 + 30 + 30 * 7 + 7
+        );
+        for (l, fan_in) in [10usize, 100, 95, 30].into_iter().enumerate() {
+            let bound = 1.0 / (fan_in as f32).sqrt();
+            let w = mlp.weights(l);
+            let mut max = 0.0f32;
+            let mut sum_sq = 0.0f64;
+            for j in 0..w.ncols() {
+                for i in 0..w.nrows() {
+                    max = max.max(w[(i, j)].abs());
+                    sum_sq += f64::from(w[(i, j)]).powi(2);
+                }
+            }
+            assert!(
+                max <= bound && max > 0.9 * bound,
+                "layer {l}: {max} vs {bound}"
+            );
+            // Uniform(-b, b) has variance b²/3.
+            let var = sum_sq / (w.nrows() * w.ncols()) as f64;
+            let want = f64::from(bound).powi(2) / 3.0;
+            assert!(
+                (var - want).abs() / want < 0.15,
+                "layer {l}: variance {var} vs {want}"
+            );
+            assert!(mlp.bias(l).iter().all(|b| b.abs() <= bound));
+        }
+    }
+
+    #[test]
+    fn invalid_shapes_are_errors() {
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        for hidden in [&[][..], &[3, 3, 3, 3], &[0]] {
+            let err =
+                Mlp::new(MlpShape::new(2, hidden, 1, Activation::Relu), &mut rng).unwrap_err();
+            assert!(err.to_string().starts_with("invalid network shape"));
+        }
+    }
+}
