@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 /// SELU scale λ (Klambauer et al. 2017), PyTorch's constant, to f64 precision.
 pub const SELU_LAMBDA: f64 = 1.050_700_987_355_480_5;
 /// SELU α, PyTorch's constant, to f64 precision.
-pub const SELU_ALPHA: f64 = 1.673_263_242_354_377_3;
+pub const SELU_ALPHA: f64 = 1.673_263_242_354_377_2;
 const LAMBDA: f32 = SELU_LAMBDA as f32;
 const LAMBDA_ALPHA: f32 = (SELU_LAMBDA * SELU_ALPHA) as f32;
 /// PyTorch's `Softplus` threshold (β = 1): above it the function is the identity.
