@@ -1,1 +1,23 @@
-//! placeholder
+//! The learner of Harnack et al. (2022): CACLA+Var on the reaching tasks, with a
+//! mistake-correcting teacher consulted with probability L (Methods, "Interactive RL Setup").
+//!
+//! * [`environment`]: the reaching task (state, action, reward, undo).
+//! * [`agent`]: CACLA+Var on two `feedfreq-nn` MLPs.
+//! * [`training`]: epochs of training with the teacher in the loop, evaluation, metrics.
+//! * [`hyperparams`]: the hyperparameter set and its TOML files.
+//!
+//! Invariants: everything random derives from one `u64` agent seed (plus the dataset seed);
+//! the per-step loop allocates nothing (all buffers live in [`training::Run`], the agent and
+//! the networks); a non-finite network output or TD error stops the run with an error naming
+//! condition, L, seed, epoch and step.
+
+pub mod agent;
+pub mod environment;
+pub mod hyperparams;
+pub mod noise;
+pub mod training;
+
+pub use agent::CaclaVar;
+pub use environment::Reaching;
+pub use hyperparams::{Hyperparams, NetworkSpec};
+pub use training::{EpochMetrics, Evaluation, Event, Run, RunConfig, TrainError, train};

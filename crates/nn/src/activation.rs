@@ -43,7 +43,14 @@ impl Activation {
     #[inline]
     pub fn apply(self, z: f32) -> f32 {
         match self {
-            Activation::Relu => z.max(0.0),
+            // Written so that NaN propagates, as in PyTorch (`f32::max` would drop it).
+            Activation::Relu => {
+                if z <= 0.0 {
+                    0.0
+                } else {
+                    z
+                }
+            }
             Activation::Selu => {
                 if z > 0.0 {
                     LAMBDA * z
@@ -121,6 +128,14 @@ mod tests {
             let d = s.derivative(z);
             assert!(d.is_finite() && (0.0..=1.0).contains(&d), "{z}: {d}");
         }
+    }
+
+    #[test]
+    fn nan_propagates_through_every_activation() {
+        for a in Activation::ALL {
+            assert!(a.apply(f32::NAN).is_nan(), "{a:?}");
+        }
+        assert_eq!(Activation::Relu.apply(-3.0), 0.0);
     }
 
     #[test]

@@ -1,1 +1,18 @@
-//! placeholder
+//! The interactive part of Harnack et al. (2022): a mistake-correcting teacher consulted with
+//! probability L, the ask likelihood, set per epoch by a schedule (Methods, "Interactive RL
+//! Setup").
+//!
+//! The crate knows nothing of networks or robots: a teacher sees two distances, a schedule sees
+//! [`Progress`]. New schedules (proficiency-driven), feedback budgets or imperfect teachers are a
+//! new [`Schedule`] variant or [`Teacher`] implementation; the agent is untouched.
+//!
+//! Invariants: L is always in [0, 1) ([`AskLikelihood`] cannot hold anything else); one draw per
+//! step from the caller's generator, whatever L is.
+
+pub mod ask_likelihood;
+pub mod feedback;
+pub mod teacher;
+
+pub use ask_likelihood::{AskLikelihood, Progress, Schedule, ScheduleError};
+pub use feedback::{Feedback, FeedbackCounts};
+pub use teacher::{MistakeCorrecting, Teacher, Verdict};

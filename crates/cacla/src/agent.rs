@@ -1,0 +1,301 @@
+//! CACLA+Var (van Hasselt and Wiering 2007), as the paper uses it (Methods, "Interactive RL
+//! Setup", "The Controller"): separate actor and critic MLPs, each with its own Adam.
+//!
+//! Exploration: `μ = clip(actor(s), −1, 1)`, `a = clip(μ + N(0, σ² I), −1, 1)`, σ the
+//! "exploration rate". Greedy action: `clip(actor(s), −1, 1)`.
+//!
+//! Per accepted transition `(s, a, r, s')`:
+//! ```text
+//! y = r + γ V(s')             (V(s') = 0 when s' is the goal; V(s') is not differentiated)
+//! δ = y − V(s)                (critic before its update)
+//! critic: one Adam step on (V(s) − y)²
+//! if δ > 0: ⌈δ / √var⌉ Adam steps of the actor on ‖actor(s) − a‖² / n   (MSE towards a)
+//! var ← (1 − ζ) var + ζ δ²
+//! ```
+
+use crate::hyperparams::Hyperparams;
+use crate::noise::Gaussian;
+use feedfreq_nn::{Adam, Mlp, NnError};
+use rand_core::Rng;
+
+/// What one learning update did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Update {
+    /// TD error δ.
+    pub td_error: f32,
+    /// Critic target y.
+    pub target: f32,
+    /// Adam steps taken by the actor (0 when δ ≤ 0).
+    pub actor_updates: u32,
+    /// Running variance after the update.
+    pub variance: f64,
+}
+
+/// A value that should be finite was not.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("non-finite {what}")]
+pub struct NonFinite {
+    pub what: &'static str,
+}
+
+/// The CACLA+Var agent: networks, optimisers, running variance, and per-step workspace.
+#[derive(Clone, Debug)]
+pub struct CaclaVar {
+    actor: Mlp,
+    critic: Mlp,
+    actor_opt: Adam,
+    critic_opt: Adam,
+    sigma: f64,
+    gamma: f32,
+    zeta: f64,
+    variance: f64,
+}
+
+impl CaclaVar {
+    /// Networks initialised from their own generators, so that neither depends on the other's
+    /// shape.
+    pub fn new<R: Rng>(
+        hp: &Hyperparams,
+        state_dim: usize,
+        action_dim: usize,
+        actor_rng: &mut R,
+        critic_rng: &mut R,
+    ) -> Result<CaclaVar, NnError> {
+        let actor = Mlp::new(hp.actor.shape(state_dim, action_dim), actor_rng)?;
+        let critic = Mlp::new(hp.critic.shape(state_dim, 1), critic_rng)?;
+        Ok(CaclaVar {
+            actor_opt: Adam::for_mlp(hp.actor_learning_rate, &actor),
+            critic_opt: Adam::for_mlp(hp.critic_learning_rate, &critic),
+            actor,
+            critic,
+            sigma: hp.exploration_rate,
+            gamma: hp.discount as f32,
+            zeta: hp.zeta,
+            variance: hp.initial_variance,
+        })
+    }
+
+    pub fn actor(&self) -> &Mlp {
+        &self.actor
+    }
+    pub fn critic(&self) -> &Mlp {
+        &self.critic
+    }
+    /// Current running TD-error variance.
+    pub fn variance(&self) -> f64 {
+        self.variance
+    }
+
+    /// Greedy action `clip(actor(s), −1, 1)` into `action`.
+    pub fn greedy(&mut self, state: &[f32], action: &mut [f32]) -> Result<(), NonFinite> {
+        let out = self.actor.forward(state);
+        for (a, &m) in action.iter_mut().zip(out) {
+            if !m.is_finite() {
+                return Err(NonFinite {
+                    what: "actor output",
+                });
+            }
+            *a = m.clamp(-1.0, 1.0);
+        }
+        Ok(())
+    }
+
+    /// Exploratory action `clip(μ + N(0, σ²), −1, 1)` into `action`.
+    pub fn explore(
+        &mut self,
+        state: &[f32],
+        noise: &mut Gaussian,
+        action: &mut [f32],
+    ) -> Result<(), NonFinite> {
+        self.greedy(state, action)?;
+        for a in action.iter_mut() {
+            *a = (f64::from(*a) + self.sigma * noise.sample()).clamp(-1.0, 1.0) as f32;
+        }
+        Ok(())
+    }
+
+    /// One CACLA+Var update from an accepted transition.
+    pub fn learn(
+        &mut self,
+        state: &[f32],
+        action: &[f32],
+        reward: f32,
+        next_state: &[f32],
+        terminal: bool,
+    ) -> Result<Update, NonFinite> {
+        let next_value = if terminal {
+            0.0
+        } else {
+            self.critic.forward(next_state)[0]
+        };
+        let target = reward + self.gamma * next_value;
+        self.critic.zero_grad();
+        let value = self.critic.forward(state)[0];
+        let td_error = target - value;
+        if !td_error.is_finite() {
+            return Err(NonFinite {
+                what: "TD error (critic output)",
+            });
+        }
+        self.critic.backward_mse(&[target]);
+        self.critic_opt.step(&mut self.critic);
+
+        let mut actor_updates = 0;
+        if td_error > 0.0 {
+            actor_updates = (f64::from(td_error) / self.variance.sqrt()).ceil() as u32;
+            for _ in 0..actor_updates {
+                self.actor.zero_grad();
+                self.actor.forward(state);
+                self.actor.backward_mse(action);
+                self.actor_opt.step(&mut self.actor);
+            }
+        }
+        self.variance = (1.0 - self.zeta) * self.variance + self.zeta * f64::from(td_error).powi(2);
+        Ok(Update {
+            td_error,
+            target,
+            actor_updates,
+            variance: self.variance,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hyperparams::NetworkSpec;
+    use feedfreq_nn::Activation;
+    use rand_chacha::ChaCha8Rng;
+    use rand_core::SeedableRng;
+
+    fn hp() -> Hyperparams {
+        Hyperparams {
+            provenance: String::new(),
+            actor_learning_rate: 1e-3,
+            critic_learning_rate: 1e-2,
+            exploration_rate: 0.4,
+            discount: 0.9,
+            zeta: 0.1,
+            initial_variance: 0.25,
+            actor: NetworkSpec {
+                hidden: vec![8],
+                activation: Activation::Relu,
+            },
+            critic: NetworkSpec {
+                hidden: vec![6],
+                activation: Activation::Softplus,
+            },
+        }
+    }
+
+    fn agent() -> CaclaVar {
+        let (mut a, mut c) = (ChaCha8Rng::seed_from_u64(1), ChaCha8Rng::seed_from_u64(2));
+        CaclaVar::new(&hp(), 4, 2, &mut a, &mut c).unwrap()
+    }
+
+    /// Replays an update by hand with the agent's own networks and checks every quantity.
+    #[test]
+    fn update_matches_the_hand_computation() {
+        let mut agent = agent();
+        let (s, s2, a) = (
+            [0.1f32, -0.2, 0.3, 0.4],
+            [0.2f32, -0.1, 0.3, 0.5],
+            [0.5f32, -0.5],
+        );
+        // Hand: V(s'), y = r + γ V(s'), δ = y − V(s), with r = 1 so that δ > 0.
+        let mut critic = agent.critic().clone();
+        let v_next = critic.forward(&s2)[0];
+        let v = critic.forward(&s)[0];
+        let y = 1.0 + 0.9 * v_next;
+        let delta = y - v;
+        assert!(delta > 0.0);
+        let n_updates = (f64::from(delta) / 0.25f64.sqrt()).ceil() as u32;
+        // Hand: the critic after one Adam step on (V(s) − y)²; the actor after n MSE steps.
+        let mut adam_c = Adam::for_mlp(1e-2, &critic);
+        critic.zero_grad();
+        critic.forward(&s);
+        critic.backward_mse(&[y]);
+        adam_c.step(&mut critic);
+        let mut actor = agent.actor().clone();
+        let mut adam_a = Adam::for_mlp(1e-3, &actor);
+        for _ in 0..n_updates {
+            actor.zero_grad();
+            actor.forward(&s);
+            actor.backward_mse(&a);
+            adam_a.step(&mut actor);
+        }
+        let want_var = 0.9 * 0.25 + 0.1 * f64::from(delta).powi(2);
+
+        let u = agent.learn(&s, &a, 1.0, &s2, false).unwrap();
+        assert_eq!(u.target, y);
+        assert_eq!(u.td_error, delta);
+        assert_eq!(u.actor_updates, n_updates);
+        assert!(
+            n_updates >= 2,
+            "δ/√var = {} should need several updates",
+            delta / 0.5
+        );
+        assert!((u.variance - want_var).abs() < 1e-12);
+        assert_eq!(agent.critic().params(), critic.params());
+        assert_eq!(agent.actor().params(), actor.params());
+    }
+
+    #[test]
+    fn negative_td_error_leaves_the_actor_alone_and_terminal_ignores_next_value() {
+        let mut agent = agent();
+        let s = [0.1f32, -0.2, 0.3, 0.4];
+        let before = agent.actor().params().to_vec();
+        // Reward 0, terminal: y = 0. Make V(s) positive first by training the critic towards 1.
+        for _ in 0..200 {
+            agent.critic.zero_grad();
+            agent.critic.forward(&s);
+            agent.critic.backward_mse(&[1.0]);
+            agent.critic_opt.step(&mut agent.critic);
+        }
+        let v = agent.critic.forward(&s)[0];
+        let u = agent.learn(&s, &[0.9, 0.9], 0.0, &[9.0; 4], true).unwrap();
+        assert_eq!(u.target, 0.0);
+        assert_eq!(u.td_error, -v);
+        assert_eq!(u.actor_updates, 0);
+        assert_eq!(agent.actor().params(), &before[..]);
+    }
+
+    #[test]
+    fn exploration_stays_in_range_and_greedy_is_deterministic() {
+        let mut agent = agent();
+        let mut noise = Gaussian::new(ChaCha8Rng::seed_from_u64(3));
+        let s = [0.5f32, 0.5, -0.5, 0.0];
+        let (mut g1, mut g2, mut e) = ([0.0f32; 2], [0.0f32; 2], [0.0f32; 2]);
+        agent.greedy(&s, &mut g1).unwrap();
+        agent.greedy(&s, &mut g2).unwrap();
+        assert_eq!(g1, g2);
+        let mut differs = false;
+        for _ in 0..1000 {
+            agent.explore(&s, &mut noise, &mut e).unwrap();
+            assert!(e.iter().all(|x| (-1.0..=1.0).contains(x)));
+            differs |= e != g1;
+        }
+        assert!(differs);
+    }
+
+    #[test]
+    fn non_finite_outputs_are_errors() {
+        let mut agent = agent();
+        agent.actor.params_mut()[0] = f32::NAN;
+        let mut a = [0.0f32; 2];
+        assert_eq!(
+            agent.greedy(&[1.0; 4], &mut a).unwrap_err().what,
+            "actor output"
+        );
+        agent.critic.params_mut()[0] = f32::INFINITY;
+        assert!(agent.learn(&[1.0; 4], &a, 0.0, &[1.0; 4], false).is_err());
+    }
+}
+
+#[cfg(test)]
+impl CaclaVar {
+    /// Makes the actor's next output NaN (for divergence tests).
+    pub(crate) fn poison_for_test(&mut self) {
+        self.actor.params_mut().fill(f32::NAN);
+    }
+}

@@ -1,0 +1,429 @@
+//! Training and evaluation of one agent (Methods, "Episodes", "Performance Metrics",
+//! "Training and Testing"), with the teacher in the loop.
+//!
+//! One epoch is one episode per training pair, in the dataset's fixed order. In a training step
+//! the agent takes an exploratory action; if the teacher is consulted (probability L) and calls
+//! it a mistake, the configuration is restored, nothing is learnt, and a new action is drawn from
+//! the same state; otherwise the agent learns from the transition. Every executed action, undone
+//! or not, counts towards Steps_max and the cumulative step count. An episode ends at the goal
+//! zone (terminal) or after Steps_max steps (not terminal: the update bootstraps as usual).
+//!
+//! After each epoch the greedy policy is evaluated on the test set (and optionally the
+//! validation set): no teacher, no undo, no learning, no noise.
+//!
+//! Seeds: one `u64` per agent. Streams of it: 0 actor initialisation, 1 critic initialisation,
+//! 2 exploration noise, 3 teacher draws; so changing L changes neither initial network nor
+//! noise sequence. The datasets come from a separate dataset seed, shared by all agents.
+//! Subnormal floats are flushed while training (`feedfreq_nn::subnormal`).
+
+use crate::agent::{CaclaVar, NonFinite};
+use crate::environment::Reaching;
+use crate::hyperparams::Hyperparams;
+use crate::noise::Gaussian;
+use feedfreq_kinematics::sampling::{SeedRng, stream};
+use feedfreq_kinematics::{Condition, Dataset, Datasets, Split};
+use feedfreq_nn::FlushSubnormals;
+use feedfreq_teacher::{Feedback, Progress, Schedule, Verdict};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Everything that defines one training run.
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    pub condition: Condition,
+    pub hyperparams: Hyperparams,
+    pub schedule: Schedule,
+    /// Agent seed (networks, noise, teacher draws).
+    pub seed: u64,
+    pub epochs: u32,
+    /// Also evaluate on the validation set after every epoch.
+    pub validation: bool,
+    /// `false`: no policy or critic updates (the paper's task-complexity measurement).
+    pub learn: bool,
+}
+
+/// Stream ids of the agent seed.
+mod streams {
+    pub const ACTOR: u64 = 0;
+    pub const CRITIC: u64 = 1;
+    pub const NOISE: u64 = 2;
+    pub const TEACHER: u64 = 3;
+}
+
+/// Greedy-policy performance on one dataset.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// Fraction of goals not reached (= 1 − average cumulative reward).
+    pub failure_rate: f64,
+    /// Mean final distance to the goal divided by the goal zone radius.
+    pub positioning_error: f64,
+    pub mean_episode_length: f64,
+}
+
+/// One row of a learning curve.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpochMetrics {
+    /// Counted from 1.
+    pub epoch: u32,
+    /// Training steps so far, undone ones included.
+    pub cumulative_steps: u64,
+    /// Test set.
+    pub failure_rate: f64,
+    pub positioning_error: f64,
+    pub test_mean_episode_length: f64,
+    /// L in force during the epoch.
+    pub ask_likelihood: f64,
+    /// Fraction of this epoch's training episodes that did not reach the goal.
+    pub train_failure_rate: f64,
+    pub train_mean_episode_length: f64,
+    pub consultations: u64,
+    /// Mistakes reported = steps undone.
+    pub mistakes: u64,
+    /// `mistakes / training steps of the epoch`.
+    pub undone_fraction: f64,
+    pub validation_failure_rate: Option<f64>,
+    pub validation_positioning_error: Option<f64>,
+    /// Wall-clock seconds of the epoch (the only non-deterministic field).
+    pub wall_seconds: f64,
+}
+
+/// Progress reported while training.
+#[derive(Debug)]
+pub enum Event<'a> {
+    /// A training episode finished after `steps` steps.
+    Episode {
+        steps: u32,
+    },
+    Epoch(&'a EpochMetrics),
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    #[error("invalid run: {0}")]
+    Config(String),
+    #[error(
+        "training diverged: {what} in condition {condition}, L = {ask_likelihood}, seed {seed}, \
+         epoch {epoch}, step {step}"
+    )]
+    Diverged {
+        what: &'static str,
+        condition: String,
+        ask_likelihood: f64,
+        seed: u64,
+        epoch: u32,
+        step: u64,
+    },
+}
+
+/// One agent in its environment with its teacher, over the condition's datasets.
+#[derive(Debug)]
+pub struct Run<'d> {
+    config: RunConfig,
+    data: &'d Datasets,
+    env: Reaching,
+    agent: CaclaVar,
+    noise: Gaussian,
+    feedback: Feedback<SeedRng>,
+    epoch: u32,
+    cumulative_steps: u64,
+    consultations: u64,
+    last_failure_rate: Option<f64>,
+    state: Vec<f32>,
+    next_state: Vec<f32>,
+    action: Vec<f32>,
+}
+
+impl<'d> Run<'d> {
+    pub fn new(config: RunConfig, data: &'d Datasets) -> Result<Run<'d>, TrainError> {
+        config.hyperparams.validate().map_err(TrainError::Config)?;
+        let cond = &config.condition;
+        if data.train.is_empty() || data.test.is_empty() {
+            return Err(TrainError::Config("empty training or test set".into()));
+        }
+        let env = Reaching::new(cond.clone());
+        let (sd, ad) = (env.state_dim(), env.action_dim());
+        if data.train.start(0).len() != ad || data.train.goal(0).len() != cond.task_dim() {
+            return Err(TrainError::Config(format!(
+                "datasets do not fit condition {}",
+                cond.name()
+            )));
+        }
+        let mut actor_rng = stream(config.seed, streams::ACTOR);
+        let mut critic_rng = stream(config.seed, streams::CRITIC);
+        let agent = CaclaVar::new(&config.hyperparams, sd, ad, &mut actor_rng, &mut critic_rng)
+            .map_err(|e| TrainError::Config(e.to_string()))?;
+        let feedback = Feedback::new(
+            config.schedule.clone(),
+            stream(config.seed, streams::TEACHER),
+        );
+        Ok(Run {
+            noise: Gaussian::new(stream(config.seed, streams::NOISE)),
+            config,
+            data,
+            env,
+            agent,
+            feedback,
+            epoch: 0,
+            cumulative_steps: 0,
+            consultations: 0,
+            last_failure_rate: None,
+            state: vec![0.0; sd],
+            next_state: vec![0.0; sd],
+            action: vec![0.0; ad],
+        })
+    }
+
+    pub fn agent(&self) -> &CaclaVar {
+        &self.agent
+    }
+    pub fn epochs_done(&self) -> u32 {
+        self.epoch
+    }
+    pub fn cumulative_steps(&self) -> u64 {
+        self.cumulative_steps
+    }
+
+    fn diverged(&self, e: NonFinite) -> TrainError {
+        TrainError::Diverged {
+            what: e.what,
+            condition: self.config.condition.name().to_owned(),
+            ask_likelihood: self.feedback.ask_likelihood().value(),
+            seed: self.config.seed,
+            epoch: self.epoch,
+            step: self.cumulative_steps,
+        }
+    }
+
+    /// Greedy performance on one split (no teacher, no learning, no noise).
+    pub fn evaluate(&mut self, split: Split) -> Result<Evaluation, TrainError> {
+        let _flush = FlushSubnormals::new();
+        let data = match split {
+            Split::Train => &self.data.train,
+            Split::Validation => &self.data.validation,
+            Split::Test => &self.data.test,
+        };
+        let steps_max = self.config.condition.steps_max();
+        let radius = self.config.condition.goal_radius();
+        let (mut failures, mut error, mut length) = (0usize, 0.0, 0usize);
+        for i in 0..data.len() {
+            self.env.reset(data.start(i), data.goal(i));
+            let mut reached = false;
+            let mut steps = 0;
+            while steps < steps_max && !reached {
+                self.env.state(&mut self.state);
+                self.agent
+                    .greedy(&self.state, &mut self.action)
+                    .map_err(|e| self.diverged(e))?;
+                reached = self.env.apply(&self.action).reached;
+                steps += 1;
+            }
+            failures += usize::from(!reached);
+            error += self.env.distance() / radius;
+            length += steps;
+        }
+        let n = data.len() as f64;
+        Ok(Evaluation {
+            failure_rate: failures as f64 / n,
+            positioning_error: error / n,
+            mean_episode_length: length as f64 / n,
+        })
+    }
+
+    /// One training episode on pair `i` of `data`; returns (steps, reached).
+    fn train_episode(&mut self, data: &Dataset, i: usize) -> Result<(u32, bool), TrainError> {
+        let steps_max = self.config.condition.steps_max() as u32;
+        self.env.reset(data.start(i), data.goal(i));
+        self.env.state(&mut self.state);
+        let mut steps = 0;
+        while steps < steps_max {
+            self.agent
+                .explore(&self.state, &mut self.noise, &mut self.action)
+                .map_err(|e| self.diverged(e))?;
+            let t = self.env.apply(&self.action);
+            steps += 1;
+            self.cumulative_steps += 1;
+            if self.feedback.consult(t.distance_before, t.distance_after) == Some(Verdict::Mistake)
+            {
+                self.env.undo();
+                continue;
+            }
+            if self.config.learn {
+                self.env.state(&mut self.next_state);
+                let reward = if t.reached { 1.0 } else { 0.0 };
+                self.agent
+                    .learn(
+                        &self.state,
+                        &self.action,
+                        reward,
+                        &self.next_state,
+                        t.reached,
+                    )
+                    .map_err(|e| self.diverged(e))?;
+                std::mem::swap(&mut self.state, &mut self.next_state);
+            } else {
+                self.env.state(&mut self.state);
+            }
+            if t.reached {
+                return Ok((steps, true));
+            }
+        }
+        Ok((steps, false))
+    }
+
+    /// Trains on the training pairs in order (wrapping around) until at least `min_steps` steps
+    /// have been taken, without evaluating or counting epochs; returns the steps taken. This is
+    /// the loop `cargo xtask bench` times.
+    pub fn train_steps(&mut self, min_steps: u64) -> Result<u64, TrainError> {
+        let _flush = FlushSubnormals::new();
+        let data = self.data;
+        let start = self.cumulative_steps;
+        let mut i = 0;
+        while self.cumulative_steps - start < min_steps {
+            self.train_episode(&data.train, i)?;
+            i = (i + 1) % data.train.len();
+        }
+        Ok(self.cumulative_steps - start)
+    }
+
+    /// Trains one epoch, evaluates, and returns the epoch's row.
+    pub fn train_epoch(
+        &mut self,
+        observer: &mut dyn FnMut(Event<'_>),
+    ) -> Result<EpochMetrics, TrainError> {
+        let _flush = FlushSubnormals::new();
+        let start = Instant::now();
+        self.epoch += 1;
+        self.feedback.begin_epoch(&Progress {
+            epoch: self.epoch,
+            cumulative_steps: self.cumulative_steps,
+            failure_rate: self.last_failure_rate,
+            consultations: self.consultations,
+        });
+        let data = self.data;
+        let steps_before = self.cumulative_steps;
+        let mut failures = 0usize;
+        for i in 0..data.train.len() {
+            let (steps, reached) = self.train_episode(&data.train, i)?;
+            failures += usize::from(!reached);
+            observer(Event::Episode { steps });
+        }
+        let epoch_steps = self.cumulative_steps - steps_before;
+        let counts = self.feedback.counts();
+        self.consultations += counts.consultations;
+        let test = self.evaluate(Split::Test)?;
+        let validation = if self.config.validation {
+            Some(self.evaluate(Split::Validation)?)
+        } else {
+            None
+        };
+        self.last_failure_rate = Some(test.failure_rate);
+        let n = data.train.len() as f64;
+        let metrics = EpochMetrics {
+            epoch: self.epoch,
+            cumulative_steps: self.cumulative_steps,
+            failure_rate: test.failure_rate,
+            positioning_error: test.positioning_error,
+            test_mean_episode_length: test.mean_episode_length,
+            ask_likelihood: self.feedback.ask_likelihood().value(),
+            train_failure_rate: failures as f64 / n,
+            train_mean_episode_length: epoch_steps as f64 / n,
+            consultations: counts.consultations,
+            mistakes: counts.mistakes,
+            undone_fraction: counts.mistakes as f64 / epoch_steps.max(1) as f64,
+            validation_failure_rate: validation.map(|v| v.failure_rate),
+            validation_positioning_error: validation.map(|v| v.positioning_error),
+            wall_seconds: start.elapsed().as_secs_f64(),
+        };
+        observer(Event::Epoch(&metrics));
+        Ok(metrics)
+    }
+}
+
+/// Trains for `config.epochs` epochs and returns the learning curve.
+pub fn train(
+    config: RunConfig,
+    data: &Datasets,
+    observer: &mut dyn FnMut(Event<'_>),
+) -> Result<Vec<EpochMetrics>, TrainError> {
+    let epochs = config.epochs;
+    let mut run = Run::new(config, data)?;
+    (0..epochs).map(|_| run.train_epoch(observer)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn nao4_hyperparams() -> Hyperparams {
+        Hyperparams::from_toml(
+            r#"
+            actor_learning_rate = 0.00027
+            critic_learning_rate = 0.003318
+            exploration_rate = 0.401488
+            discount = 0.977401
+            zeta = 0.027529
+            initial_variance = 2.039813
+            [actor]
+            hidden = [60, 75]
+            activation = "relu"
+            [critic]
+            hidden = [30]
+            activation = "softplus"
+            "#,
+            "test",
+        )
+        .unwrap()
+    }
+
+    fn config(l: f64, seed: u64, epochs: u32) -> RunConfig {
+        RunConfig {
+            condition: Condition::nao2(),
+            hyperparams: nao4_hyperparams(),
+            schedule: Schedule::constant(l).unwrap(),
+            seed,
+            epochs,
+            validation: false,
+            learn: true,
+        }
+    }
+
+    #[test]
+    fn a_non_finite_network_stops_the_run_with_its_coordinates() {
+        let data = Datasets::generate(&Condition::nao2(), 0);
+        let mut run = Run::new(config(0.5, 7, 1), &data).unwrap();
+        run.train_epoch(&mut |_| {}).unwrap();
+        run.agent.poison_for_test();
+        let err = run.train_epoch(&mut |_| {}).unwrap_err().to_string();
+        assert!(
+            err.contains("actor output")
+                && err.contains("condition nao2")
+                && err.contains("L = 0.5")
+                && err.contains("seed 7")
+                && err.contains("epoch 2")
+                && err.contains("step "),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn undone_actions_count_as_steps() {
+        let data = Datasets::generate(&Condition::nao2(), 0);
+        let mut run = Run::new(config(0.99, 3, 1), &data).unwrap();
+        let mut episodes = 0u64;
+        let mut steps = 0u64;
+        let m = run
+            .train_epoch(&mut |e| {
+                if let Event::Episode { steps: s } = e {
+                    episodes += 1;
+                    steps += u64::from(s);
+                }
+            })
+            .unwrap();
+        assert_eq!(episodes, 220);
+        assert_eq!(steps, m.cumulative_steps);
+        assert!(m.mistakes > 0 && m.undone_fraction > 0.0);
+        assert!(m.consultations >= m.mistakes);
+        // L = 0.99 consults about 99 % of the steps.
+        assert!(m.consultations as f64 > 0.97 * m.cumulative_steps as f64);
+    }
+}

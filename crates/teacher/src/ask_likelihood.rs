@@ -1,0 +1,195 @@
+//! The ask likelihood L and how it evolves over training (Methods, "Interactive RL Setup").
+//!
+//! L is the probability that the teacher is consulted before a step's judgement. The paper keeps
+//! it constant per run (0.0, 0.1, …, 0.9, 0.99) and, in one adaptive run, switches it by epoch
+//! (0.0, then 0.5 from epoch 14, then 0.99 from epoch 18). L = 1 is excluded: a teacher that
+//! always vetoes moving away from the goal can trap the agent.
+
+use serde::{Deserialize, Serialize};
+
+/// A probability in [0, 1).
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Serialize, Deserialize)]
+#[serde(try_from = "f64", into = "f64")]
+pub struct AskLikelihood(f64);
+
+/// Why a value cannot be an ask likelihood or a schedule.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScheduleError {
+    #[error(
+        "ask likelihood {0} is outside [0, 1): allowed are 0 <= L < 1 (the paper uses 0.0 ... 0.9 and 0.99)"
+    )]
+    OutOfRange(f64),
+    #[error("schedule epochs must start at 1 and strictly increase, got {0:?}")]
+    Epochs(Vec<u32>),
+}
+
+impl AskLikelihood {
+    pub const ZERO: AskLikelihood = AskLikelihood(0.0);
+
+    pub fn new(value: f64) -> Result<AskLikelihood, ScheduleError> {
+        if (0.0..1.0).contains(&value) {
+            Ok(AskLikelihood(value))
+        } else {
+            Err(ScheduleError::OutOfRange(value))
+        }
+    }
+
+    pub fn value(self) -> f64 {
+        self.0
+    }
+
+    /// The paper's grid: 0.0, 0.1, …, 0.9 and 0.99.
+    pub fn paper_grid() -> Vec<AskLikelihood> {
+        let mut grid: Vec<_> = (0..10)
+            .map(|k| AskLikelihood(f64::from(k) / 10.0))
+            .collect();
+        grid.push(AskLikelihood(0.99));
+        grid
+    }
+}
+
+impl TryFrom<f64> for AskLikelihood {
+    type Error = ScheduleError;
+    fn try_from(value: f64) -> Result<Self, Self::Error> {
+        AskLikelihood::new(value)
+    }
+}
+
+impl From<AskLikelihood> for f64 {
+    fn from(l: AskLikelihood) -> f64 {
+        l.0
+    }
+}
+
+impl std::fmt::Display for AskLikelihood {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.0)
+    }
+}
+
+/// What a schedule may look at when it sets L for the coming epoch. New schedules (driven by
+/// proficiency, say) read these fields; the agent never sees the schedule.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Progress {
+    /// The epoch about to start, counted from 1.
+    pub epoch: u32,
+    /// Environment steps taken so far.
+    pub cumulative_steps: u64,
+    /// Test failure rate after the previous epoch (`None` before any evaluation).
+    pub failure_rate: Option<f64>,
+    /// Teacher consultations so far.
+    pub consultations: u64,
+}
+
+/// How L evolves over a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Schedule {
+    /// The same L for the whole run.
+    Constant(AskLikelihood),
+    /// `(first epoch, L)` pieces; the first starts at epoch 1 and epochs strictly increase.
+    Piecewise(Vec<(u32, AskLikelihood)>),
+}
+
+impl Schedule {
+    pub fn constant(l: f64) -> Result<Schedule, ScheduleError> {
+        Ok(Schedule::Constant(AskLikelihood::new(l)?))
+    }
+
+    /// Checks and builds a piecewise schedule.
+    pub fn piecewise(pieces: &[(u32, f64)]) -> Result<Schedule, ScheduleError> {
+        let epochs: Vec<u32> = pieces.iter().map(|p| p.0).collect();
+        let increasing = epochs.windows(2).all(|w| w[0] < w[1]);
+        if epochs.first() != Some(&1) || !increasing {
+            return Err(ScheduleError::Epochs(epochs));
+        }
+        let pieces = pieces
+            .iter()
+            .map(|&(e, l)| Ok((e, AskLikelihood::new(l)?)))
+            .collect::<Result<_, ScheduleError>>()?;
+        Ok(Schedule::Piecewise(pieces))
+    }
+
+    /// The paper's adaptive run (KUKA 2 DoF): 0.0, 0.5 from epoch 14, 0.99 from epoch 18.
+    pub fn paper_adaptive() -> Schedule {
+        Schedule::piecewise(&[(1, 0.0), (14, 0.5), (18, 0.99)]).expect("valid by construction")
+    }
+
+    /// L for the epoch described by `progress`.
+    pub fn at(&self, progress: &Progress) -> AskLikelihood {
+        match self {
+            Schedule::Constant(l) => *l,
+            Schedule::Piecewise(pieces) => pieces
+                .iter()
+                .take_while(|(start, _)| *start <= progress.epoch)
+                .last()
+                .map_or(AskLikelihood::ZERO, |p| p.1),
+        }
+    }
+
+    /// A short label: `0.5` or `0@1,0.5@14,0.99@18`.
+    pub fn label(&self) -> String {
+        match self {
+            Schedule::Constant(l) => l.to_string(),
+            Schedule::Piecewise(p) => p
+                .iter()
+                .map(|(e, l)| format!("{l}@{e}"))
+                .collect::<Vec<_>>()
+                .join(","),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn range_is_half_open() {
+        assert!(AskLikelihood::new(0.0).is_ok());
+        assert!(AskLikelihood::new(0.99).is_ok());
+        for bad in [1.0, -0.1, 1.5, f64::NAN, f64::INFINITY] {
+            let err = AskLikelihood::new(bad).unwrap_err().to_string();
+            assert!(err.contains("outside [0, 1)"), "{err}");
+        }
+        assert_eq!(AskLikelihood::paper_grid().len(), 11);
+        assert_eq!(AskLikelihood::paper_grid()[10].value(), 0.99);
+    }
+
+    #[test]
+    fn the_adaptive_schedule_switches_at_epochs_14_and_18() {
+        let s = Schedule::paper_adaptive();
+        let at = |epoch| {
+            s.at(&Progress {
+                epoch,
+                ..Progress::default()
+            })
+            .value()
+        };
+        assert_eq!(
+            (at(1), at(13), at(14), at(17), at(18), at(100)),
+            (0.0, 0.0, 0.5, 0.5, 0.99, 0.99)
+        );
+        assert_eq!(s.label(), "0@1,0.5@14,0.99@18");
+    }
+
+    #[test]
+    fn bad_piecewise_schedules_are_rejected() {
+        assert!(matches!(
+            Schedule::piecewise(&[(2, 0.1)]),
+            Err(ScheduleError::Epochs(_))
+        ));
+        assert!(matches!(
+            Schedule::piecewise(&[(1, 0.1), (5, 0.2), (5, 0.3)]),
+            Err(ScheduleError::Epochs(_))
+        ));
+        assert!(matches!(
+            Schedule::piecewise(&[]),
+            Err(ScheduleError::Epochs(_))
+        ));
+        assert!(matches!(
+            Schedule::piecewise(&[(1, 0.1), (3, 1.0)]),
+            Err(ScheduleError::OutOfRange(_))
+        ));
+    }
+}

@@ -1,0 +1,154 @@
+//! The feedback channel between agent and teacher: per step, a fresh draw decides whether the
+//! teacher is consulted (with probability L); if so, the teacher judges the action.
+
+use crate::ask_likelihood::{AskLikelihood, Progress, Schedule};
+use crate::teacher::{MistakeCorrecting, Teacher, Verdict};
+use rand_core::Rng;
+
+/// Consultations and reported mistakes, counted per epoch by the caller.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FeedbackCounts {
+    pub consultations: u64,
+    pub mistakes: u64,
+}
+
+/// Schedule + teacher + the generator of the consultation draws.
+///
+/// The draw is made on every step, whatever L is, so runs with different L see the same
+/// sequence of draws: the steps consulted at a smaller L are a subset of those at a larger one.
+#[derive(Clone, Debug)]
+pub struct Feedback<R, T = MistakeCorrecting> {
+    schedule: Schedule,
+    teacher: T,
+    rng: R,
+    current: AskLikelihood,
+    counts: FeedbackCounts,
+}
+
+impl<R: Rng> Feedback<R, MistakeCorrecting> {
+    /// The paper's mistake-correcting teacher under `schedule`, drawing from `rng`.
+    pub fn new(schedule: Schedule, rng: R) -> Self {
+        Feedback::with_teacher(schedule, MistakeCorrecting, rng)
+    }
+}
+
+impl<R: Rng, T: Teacher> Feedback<R, T> {
+    pub fn with_teacher(schedule: Schedule, teacher: T, rng: R) -> Self {
+        let current = schedule.at(&Progress {
+            epoch: 1,
+            ..Progress::default()
+        });
+        Feedback {
+            schedule,
+            teacher,
+            rng,
+            current,
+            counts: FeedbackCounts::default(),
+        }
+    }
+
+    /// Sets L for the epoch about to start and resets the per-epoch counts.
+    pub fn begin_epoch(&mut self, progress: &Progress) {
+        self.current = self.schedule.at(progress);
+        self.counts = FeedbackCounts::default();
+    }
+
+    /// L in force.
+    pub fn ask_likelihood(&self) -> AskLikelihood {
+        self.current
+    }
+
+    /// Counts since the last [`Feedback::begin_epoch`].
+    pub fn counts(&self) -> FeedbackCounts {
+        self.counts
+    }
+
+    /// One step's feedback: `None` when the teacher is not consulted, else its verdict.
+    #[inline]
+    pub fn consult(&mut self, distance_before: f64, distance_after: f64) -> Option<Verdict> {
+        // 53 random bits in [0, 1); consulted iff u < L, so L = 0 never consults.
+        let u = (self.rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+        if u >= self.current.value() {
+            return None;
+        }
+        self.counts.consultations += 1;
+        let verdict = self.teacher.judge(distance_before, distance_after);
+        if verdict == Verdict::Mistake {
+            self.counts.mistakes += 1;
+        }
+        Some(verdict)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand_chacha::ChaCha8Rng;
+    use rand_core::SeedableRng;
+
+    fn feedback(l: f64) -> Feedback<ChaCha8Rng> {
+        Feedback::new(Schedule::constant(l).unwrap(), ChaCha8Rng::seed_from_u64(5))
+    }
+
+    #[test]
+    fn zero_never_consults() {
+        let mut f = feedback(0.0);
+        for _ in 0..100_000 {
+            assert_eq!(f.consult(1.0, 2.0), None);
+        }
+        assert_eq!(f.counts(), FeedbackCounts::default());
+    }
+
+    /// The consultation frequency is binomial(n, L): within 5 standard deviations of n L.
+    #[test]
+    fn consultation_frequency_matches_l() {
+        let n = 200_000u64;
+        for l in AskLikelihood::paper_grid() {
+            let mut f = feedback(l.value());
+            for _ in 0..n {
+                f.consult(1.0, 0.5);
+            }
+            let p = l.value();
+            let sd = (n as f64 * p * (1.0 - p)).sqrt();
+            let got = f.counts().consultations as f64;
+            assert!(
+                (got - n as f64 * p).abs() <= 5.0 * sd + 1e-9,
+                "L={p}: {got}"
+            );
+            assert_eq!(f.counts().mistakes, 0, "0.5 < 1.0 is never a mistake");
+        }
+    }
+
+    #[test]
+    fn mistakes_are_counted_and_epochs_reset_counts() {
+        let mut f = Feedback::new(Schedule::paper_adaptive(), ChaCha8Rng::seed_from_u64(1));
+        assert_eq!(f.ask_likelihood().value(), 0.0);
+        f.begin_epoch(&Progress {
+            epoch: 18,
+            ..Progress::default()
+        });
+        assert_eq!(f.ask_likelihood().value(), 0.99);
+        let verdicts: Vec<_> = (0..1000).map(|_| f.consult(1.0, 1.0)).collect();
+        let mistakes = verdicts
+            .iter()
+            .filter(|v| **v == Some(Verdict::Mistake))
+            .count() as u64;
+        assert_eq!(f.counts().mistakes, mistakes);
+        assert_eq!(f.counts().consultations, mistakes);
+        assert!(mistakes > 950);
+        f.begin_epoch(&Progress {
+            epoch: 19,
+            ..Progress::default()
+        });
+        assert_eq!(f.counts(), FeedbackCounts::default());
+    }
+
+    #[test]
+    fn consulted_steps_at_smaller_l_are_a_subset() {
+        let (mut lo, mut hi) = (feedback(0.3), feedback(0.7));
+        for _ in 0..10_000 {
+            let (a, b) = (lo.consult(1.0, 0.5), hi.consult(1.0, 0.5));
+            assert!(a.is_none() || b.is_some());
+        }
+    }
+}

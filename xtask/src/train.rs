@@ -1,0 +1,105 @@
+//! `cargo xtask train`: one agent, one condition, one L, with a progress bar and a CSV of the
+//! learning curve.
+
+use crate::{paths, progress};
+use anyhow::{Context, Result};
+use feedfreq_cacla::{Event, RunConfig, train};
+use feedfreq_kinematics::{Condition, Datasets};
+use feedfreq_teacher::Schedule;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct TrainArgs {
+    /// Condition name (nao2, nao4, kuka2, kuka4, kuka7, nao4-alt, ...).
+    #[arg(long)]
+    condition: String,
+    /// Ask likelihood L in [0, 1).
+    #[arg(long, default_value_t = 0.0)]
+    ask_likelihood: f64,
+    /// Agent seed (networks, exploration noise, teacher draws).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Seed of the training/validation/test sets (shared by all agents of a study).
+    #[arg(long, default_value_t = 0)]
+    dataset_seed: u64,
+    #[arg(long, default_value_t = 10)]
+    epochs: u32,
+    /// Also evaluate on the validation set each epoch.
+    #[arg(long)]
+    validation: bool,
+    /// Hyperparameter file (default: experiments/hyperparams/<condition>.toml).
+    #[arg(long)]
+    hyperparams: Option<PathBuf>,
+    /// CSV output (default: results/train/<condition>-L<L>-seed<seed>.csv).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+pub fn run(args: &TrainArgs) -> Result<()> {
+    let condition = Condition::by_name(&args.condition)?;
+    let schedule = Schedule::constant(args.ask_likelihood).context("--ask-likelihood")?;
+    let hyperparams = paths::load_hyperparams(condition.name(), args.hyperparams.as_deref())?;
+    let out = paths::resolve(&args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "results/train/{}-L{}-seed{}.csv",
+            condition.name(),
+            args.ask_likelihood,
+            args.seed
+        ))
+    }));
+    if let Some(dir) = out.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    eprintln!(
+        "training {} at L = {}, seed {}, {} epochs ({})",
+        condition.name(),
+        args.ask_likelihood,
+        args.seed,
+        args.epochs,
+        hyperparams.provenance
+    );
+    let data = Datasets::generate(&condition, args.dataset_seed);
+    let episodes = u64::from(args.epochs) * data.train.len() as u64;
+    let bar = progress::bar(
+        episodes,
+        "{elapsed_precise} [{bar:40}] {pos}/{len} episodes, {msg} (eta {eta})",
+    );
+    let config = RunConfig {
+        condition,
+        hyperparams,
+        schedule,
+        seed: args.seed,
+        epochs: args.epochs,
+        validation: args.validation,
+        learn: true,
+    };
+    let mut steps = 0u64;
+    let started = std::time::Instant::now();
+    let curve = train(config, &data, &mut |event| match event {
+        Event::Episode { steps: s } => {
+            steps += u64::from(s);
+            bar.inc(1);
+            if bar.position().is_multiple_of(64) {
+                let rate = steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
+                bar.set_message(format!("{rate:.0} steps/s"));
+            }
+        }
+        Event::Epoch(m) => progress::line(
+            &bar,
+            format!(
+                "epoch {:>3}  steps {:>9}  failure rate {:.4}  positioning error {:.3}  undone {:.3}",
+                m.epoch, m.cumulative_steps, m.failure_rate, m.positioning_error, m.undone_fraction
+            ),
+        ),
+    });
+    bar.finish_and_clear();
+    let curve = curve?;
+    let mut writer =
+        csv::Writer::from_path(&out).with_context(|| format!("writing {}", out.display()))?;
+    for row in &curve {
+        writer.serialize(row)?;
+    }
+    writer.flush()?;
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
