@@ -188,6 +188,13 @@ mod tests {
         }
     }
 
+    impl CaclaVar {
+        /// Makes the actor's next output NaN (for divergence tests).
+        pub(crate) fn poison_for_test(&mut self) {
+            self.actor.params_mut().fill(f32::NAN);
+        }
+    }
+
     fn agent() -> CaclaVar {
         let (mut a, mut c) = (ChaCha8Rng::seed_from_u64(1), ChaCha8Rng::seed_from_u64(2));
         CaclaVar::new(&hp(), 4, 2, &mut a, &mut c).unwrap()
@@ -289,13 +296,5 @@ mod tests {
         );
         agent.critic.params_mut()[0] = f32::INFINITY;
         assert!(agent.learn(&[1.0; 4], &a, 0.0, &[1.0; 4], false).is_err());
-    }
-}
-
-#[cfg(test)]
-impl CaclaVar {
-    /// Makes the actor's next output NaN (for divergence tests).
-    pub(crate) fn poison_for_test(&mut self) {
-        self.actor.params_mut().fill(f32::NAN);
     }
 }
