@@ -1,1 +1,17 @@
-//! placeholder
+//! Statistics of Harnack et al. (2022): two-sample rank tests, summaries, and the paper's
+//! time-thresholded failure-rate analysis of learning curves behind its Table 3 (Methods,
+//! "Performance Metrics").
+//!
+//! ```
+//! let r = feedfreq_stats::rank_sum(&[0.10, 0.12, 0.08], &[0.30, 0.25, 0.28]).unwrap();
+//! assert!(r.statistic < 0.0 && r.p_value < 0.1);
+//! ```
+//!
+//! Invariants: empty samples and non-finite values are errors, never panics; p-values lie in
+//! [0, 1]; nothing here depends on the rest of the workspace.
+
+pub mod rank_sum;
+pub mod summary;
+
+pub use rank_sum::{TestResult, mann_whitney_u, rank_sum};
+pub use summary::{Effect, StatsError, Summary, effect};
