@@ -10,8 +10,14 @@
 //! Invariants: empty samples and non-finite values are errors, never panics; p-values lie in
 //! [0, 1]; nothing here depends on the rest of the workspace.
 
+pub mod effect_table;
+pub mod learning_curve;
 pub mod rank_sum;
 pub mod summary;
+pub mod threshold;
 
+pub use effect_table::{Cell, EffectTable, Row};
+pub use learning_curve::{Curve, Group, MeanCurve, area_under_curve};
 pub use rank_sum::{TestResult, mann_whitney_u, rank_sum};
 pub use summary::{Effect, StatsError, Summary, effect};
+pub use threshold::{Comparison, Outcome, Threshold, thresholded};

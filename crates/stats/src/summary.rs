@@ -9,6 +9,8 @@ pub enum StatsError {
     Empty(&'static str),
     #[error("sample `{name}` holds a non-finite value at index {index}")]
     NonFinite { name: &'static str, index: usize },
+    #[error("malformed input: {0}")]
+    Shape(String),
 }
 
 /// Rejects empty samples and NaN or infinite values.
