@@ -4,14 +4,15 @@
 //! with a non-zero exit code, never a panic.
 
 mod bench;
+mod bless;
 mod fk;
 mod paths;
 mod progress;
+mod reproduce;
 mod table1;
 mod train;
 
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
@@ -26,34 +27,26 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Regenerate a paper table or figure.
-    Reproduce {
-        /// `table1`.
-        target: String,
-        /// Where outputs go.
-        #[arg(long, default_value = "results")]
-        out_dir: PathBuf,
-    },
+    /// Regenerate a paper table or figure from its spec in experiments/.
+    Reproduce(reproduce::ReproduceArgs),
     /// Print the end-effector position (metres, base frame) of a condition's chain.
     Fk(fk::FkArgs),
     /// Train one agent and write its learning curve as CSV.
     Train(train::TrainArgs),
     /// Single-threaded training throughput (environment steps per second) at L = 0 and 0.5.
     Bench(bench::BenchArgs),
+    /// Rerun the CI regression spec (tests/regression.toml) and rewrite tests/golden/regression.csv.
+    Bless,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Reproduce { target, out_dir } => match target.as_str() {
-            "table1" => table1::run(&paths::resolve(&out_dir)),
-            other => Err(anyhow::anyhow!(
-                "unknown target `{other}`: allowed are table1"
-            )),
-        },
+        Command::Reproduce(args) => reproduce::run(&args),
         Command::Fk(args) => fk::run(&args),
         Command::Train(args) => train::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Bless => bless::run(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,7 +3,7 @@
 
 use crate::{paths, progress};
 use anyhow::{Context, Result};
-use feedfreq_cacla::{Event, RunConfig, train};
+use feedfreq_cacla::{EpochMetrics, Event, RunConfig, train};
 use feedfreq_kinematics::{Condition, Datasets};
 use feedfreq_teacher::Schedule;
 use std::path::PathBuf;
@@ -33,6 +33,30 @@ pub struct TrainArgs {
     /// CSV output (default: results/train/<condition>-L<L>-seed<seed>.csv).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+/// A CSV row: the epoch's metrics, then its wall time.
+struct CsvRow {
+    metrics: EpochMetrics,
+    wall_seconds: f64,
+}
+
+/// The learning curve as CSV: the metrics' columns (serde order), then `wall_seconds`.
+fn curve_csv(rows: &[CsvRow]) -> Result<String> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    for row in rows {
+        writer.serialize(&row.metrics)?;
+    }
+    let text = String::from_utf8(writer.into_inner()?)?;
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let extra = match i {
+            0 => "wall_seconds".to_owned(),
+            _ => rows[i - 1].wall_seconds.to_string(),
+        };
+        out.push_str(&format!("{line},{extra}\n"));
+    }
+    Ok(out)
 }
 
 pub fn run(args: &TrainArgs) -> Result<()> {
@@ -74,6 +98,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         learn: true,
     };
     let mut steps = 0u64;
+    let mut rows = Vec::new();
     let started = std::time::Instant::now();
     let curve = train(config, &data, &mut |event| match event {
         Event::Episode { steps: s } => {
@@ -84,22 +109,31 @@ pub fn run(args: &TrainArgs) -> Result<()> {
                 bar.set_message(format!("{rate:.0} steps/s"));
             }
         }
-        Event::Epoch(m) => progress::line(
-            &bar,
-            format!(
-                "epoch {:>3}  steps {:>9}  failure rate {:.4}  positioning error {:.3}  undone {:.3}",
-                m.epoch, m.cumulative_steps, m.failure_rate, m.positioning_error, m.undone_fraction
-            ),
-        ),
+        Event::Epoch {
+            metrics: m,
+            wall_seconds,
+        } => {
+            progress::line(
+                &bar,
+                format!(
+                    "epoch {:>3}  steps {:>9}  failure rate {:.4}  positioning error {:.3}  undone {:.3}",
+                    m.epoch,
+                    m.cumulative_steps,
+                    m.failure_rate,
+                    m.positioning_error,
+                    m.undone_fraction
+                ),
+            );
+            rows.push(CsvRow {
+                metrics: m.clone(),
+                wall_seconds,
+            });
+        }
     });
     bar.finish_and_clear();
-    let curve = curve?;
-    let mut writer =
-        csv::Writer::from_path(&out).with_context(|| format!("writing {}", out.display()))?;
-    for row in &curve {
-        writer.serialize(row)?;
-    }
-    writer.flush()?;
+    curve?;
+    std::fs::write(&out, curve_csv(&rows)?)
+        .with_context(|| format!("writing {}", out.display()))?;
     eprintln!("wrote {}", out.display());
     Ok(())
 }

@@ -1,1 +1,22 @@
-//! placeholder
+//! The experiment machinery of feedfreq: TOML specs → a grid of independent runs → a parallel,
+//! resumable runner → a result store of one file per run → statistics → tables and SVG figures.
+//!
+//! Data flow: [`spec::Spec::load`] checks a spec at a scale; [`grid::expand`] lists its runs
+//! (optionally one [`grid::Shard`]); [`runner::run_grid`] trains the pending ones on a rayon pool
+//! and saves each through [`store::Store`] (atomic writes, spec hash, resume); then
+//! [`analysis::analyse`] turns the stored curves into the spec's outputs with `feedfreq-stats`
+//! and [`plot`].
+//!
+//! Invariants: a run's file depends only on the spec, its key and the build (never on the
+//! thread count or on other runs); a store never mixes results of two spec hashes; finished
+//! results are never deleted. Plots use plotters' SVG backend, which needs no system fonts.
+
+pub mod analysis;
+pub mod grid;
+pub mod plot;
+pub mod runner;
+pub mod spec;
+pub mod store;
+
+/// Software version written into every result.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

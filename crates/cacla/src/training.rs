@@ -83,18 +83,19 @@ pub struct EpochMetrics {
     pub undone_fraction: f64,
     pub validation_failure_rate: Option<f64>,
     pub validation_positioning_error: Option<f64>,
-    /// Wall-clock seconds of the epoch (the only non-deterministic field).
-    pub wall_seconds: f64,
 }
 
 /// Progress reported while training.
 #[derive(Debug)]
 pub enum Event<'a> {
     /// A training episode finished after `steps` steps.
-    Episode {
-        steps: u32,
+    Episode { steps: u32 },
+    /// An epoch finished; its wall-clock time is reported here, not in the (deterministic)
+    /// metrics.
+    Epoch {
+        metrics: &'a EpochMetrics,
+        wall_seconds: f64,
     },
-    Epoch(&'a EpochMetrics),
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -332,9 +333,11 @@ impl<'d> Run<'d> {
             undone_fraction: counts.mistakes as f64 / epoch_steps.max(1) as f64,
             validation_failure_rate: validation.map(|v| v.failure_rate),
             validation_positioning_error: validation.map(|v| v.positioning_error),
-            wall_seconds: start.elapsed().as_secs_f64(),
         };
-        observer(Event::Epoch(&metrics));
+        observer(Event::Epoch {
+            metrics: &metrics,
+            wall_seconds: start.elapsed().as_secs_f64(),
+        });
         Ok(metrics)
     }
 }

@@ -1,6 +1,6 @@
 //! The learner learns, with and without the teacher, and is deterministic.
 
-use feedfreq_cacla::{EpochMetrics, Hyperparams, Run, RunConfig, train};
+use feedfreq_cacla::{Hyperparams, Run, RunConfig, train};
 use feedfreq_kinematics::{Condition, Datasets, Split};
 use feedfreq_teacher::Schedule;
 
@@ -22,17 +22,6 @@ fn config(l: f64, seed: u64, epochs: u32) -> RunConfig {
         validation: false,
         learn: true,
     }
-}
-
-fn without_wall_time(curve: &[EpochMetrics]) -> Vec<EpochMetrics> {
-    curve
-        .iter()
-        .cloned()
-        .map(|mut m| {
-            m.wall_seconds = 0.0;
-            m
-        })
-        .collect()
 }
 
 /// NAO 2 DoF with the default hyperparameters: after 5 epochs every seed's test failure rate is
@@ -69,9 +58,9 @@ fn same_seed_same_curve() {
     let data = Datasets::generate(&Condition::nao2(), 0);
     let a = train(config(0.5, 4, 2), &data, &mut |_| {}).unwrap();
     let b = train(config(0.5, 4, 2), &data, &mut |_| {}).unwrap();
-    assert_eq!(without_wall_time(&a), without_wall_time(&b));
+    assert_eq!(a, b);
     let c = train(config(0.5, 5, 2), &data, &mut |_| {}).unwrap();
-    assert_ne!(without_wall_time(&a), without_wall_time(&c));
+    assert_ne!(a, c);
 }
 
 #[test]

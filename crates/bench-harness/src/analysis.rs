@@ -1,0 +1,299 @@
+//! From stored runs to the paper's artefacts: learning curves per L, the Table 3 effect sizes,
+//! figures, schedule areas and relative task complexity.
+//!
+//! Curves are the per-epoch test evaluations (the untrained evaluation is kept in each run file
+//! but, as in the paper, not part of the curves).
+
+use crate::grid::expand;
+use crate::plot::{self, CurveSeries, ThresholdSeries};
+use crate::spec::{Kind, Spec};
+use crate::store::{RunRecord, Store, StoreError, write_atomic};
+use feedfreq_stats::{
+    Curve, EffectTable, Group, MeanCurve, Outcome, StatsError, Summary, Threshold, rank_sum,
+    thresholded,
+};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum AnalysisError {
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    #[error(
+        "{missing} of {total} runs are not in {dir} yet (first: {first}); run the grid (every \
+         shard) before the analysis"
+    )]
+    Missing {
+        missing: usize,
+        total: usize,
+        dir: String,
+        first: String,
+    },
+    #[error("statistics: {0}")]
+    Stats(#[from] StatsError),
+    #[error("plot {0}")]
+    Plot(String),
+}
+
+/// One condition's runs, grouped by schedule in spec order.
+#[derive(Debug)]
+pub struct ConditionRuns {
+    pub condition: String,
+    /// `(schedule label, records of its seeds)`.
+    pub groups: Vec<(String, Vec<RunRecord>)>,
+}
+
+impl ConditionRuns {
+    /// Learning curves as statistics groups.
+    pub fn curve_groups(&self) -> Result<Vec<Group>, StatsError> {
+        self.groups
+            .iter()
+            .map(|(label, records)| {
+                let curves = records
+                    .iter()
+                    .map(|r| {
+                        Curve::new(
+                            r.epochs.iter().map(|e| e.cumulative_steps as f64).collect(),
+                            r.epochs.iter().map(|e| e.failure_rate).collect(),
+                        )
+                    })
+                    .collect::<Result<_, _>>()?;
+                Ok(Group {
+                    label: label.clone(),
+                    curves,
+                })
+            })
+            .collect()
+    }
+}
+
+/// Loads every run of the spec; all must be present.
+pub fn load(spec: &Spec, store: &Store) -> Result<Vec<ConditionRuns>, AnalysisError> {
+    let keys = expand(spec);
+    let missing: Vec<_> = keys.iter().filter(|k| !store.is_finished(k)).collect();
+    if let Some(first) = missing.first() {
+        return Err(AnalysisError::Missing {
+            missing: missing.len(),
+            total: keys.len(),
+            dir: store.dir().display().to_string(),
+            first: first.to_string(),
+        });
+    }
+    let mut out = Vec::new();
+    for c in &spec.conditions {
+        let mut groups = Vec::new();
+        for s in &spec.schedules {
+            let mut records = Vec::new();
+            for k in keys
+                .iter()
+                .filter(|k| &k.condition == c && k.schedule == s.label)
+            {
+                records.push(store.load(k)?.expect("checked present"));
+            }
+            groups.push((s.label.clone(), records));
+        }
+        out.push(ConditionRuns {
+            condition: c.clone(),
+            groups,
+        });
+    }
+    Ok(out)
+}
+
+/// Files an analysis wrote.
+#[derive(Debug, Default)]
+pub struct Outputs {
+    pub files: Vec<PathBuf>,
+    /// The effect table, for kinds that have one.
+    pub table: Option<EffectTable>,
+}
+
+impl Outputs {
+    fn write(&mut self, path: PathBuf, text: &str) -> Result<(), AnalysisError> {
+        write_atomic(&path, text.as_bytes())?;
+        self.files.push(path);
+        Ok(())
+    }
+}
+
+/// Runs the analysis of `spec`'s kind and writes its tables and figures into the store's folder.
+pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
+    let runs = load(spec, store)?;
+    let dir = store.dir().to_path_buf();
+    let mut out = Outputs::default();
+    let mut curves_csv =
+        String::from("condition,schedule,epoch,mean_steps,mean_failure_rate,sem\n");
+    for cr in &runs {
+        for (g, (label, _)) in cr.curve_groups()?.iter().zip(&cr.groups) {
+            let m = MeanCurve::of(&g.curves)?;
+            for i in 0..m.steps.len() {
+                let _ = writeln!(
+                    curves_csv,
+                    "{},{label},{},{},{},{}",
+                    cr.condition,
+                    i + 1,
+                    m.steps[i],
+                    m.mean[i],
+                    m.sem[i]
+                );
+            }
+        }
+    }
+    out.write(dir.join("mean_curves.csv"), &curves_csv)?;
+    match spec.kind {
+        Kind::EffectTable | Kind::Curves => {
+            let mut table = EffectTable::default();
+            for cr in &runs {
+                let groups = cr.curve_groups()?;
+                table.add_condition(&cr.condition, &groups, 0, &spec.thresholds[&cr.condition])?;
+                if spec.kind == Kind::Curves {
+                    figures(spec, cr, &groups, &dir, &mut out)?;
+                }
+            }
+            out.write(dir.join(format!("{}.md", spec.name)), &table.to_markdown())?;
+            out.write(dir.join(format!("{}.csv", spec.name)), &table.to_csv())?;
+            out.write(dir.join(format!("{}.tex", spec.name)), &table.to_latex())?;
+            out.table = Some(table);
+        }
+        Kind::Schedules => {
+            let mut md = String::from(
+                "| condition | schedule | area under the mean failure-rate curve | final mean failure rate |\n|---|---|---|---|\n",
+            );
+            for cr in &runs {
+                let groups = cr.curve_groups()?;
+                let means: Vec<MeanCurve> = groups
+                    .iter()
+                    .map(|g| MeanCurve::of(&g.curves))
+                    .collect::<Result<_, _>>()?;
+                for (g, m) in groups.iter().zip(&means) {
+                    let _ = writeln!(
+                        md,
+                        "| {} | {} | {:.1} | {:.4} |",
+                        cr.condition,
+                        g.label,
+                        m.area(),
+                        m.mean.last().copied().unwrap_or(f64::NAN)
+                    );
+                }
+                let series: Vec<CurveSeries> = groups
+                    .iter()
+                    .zip(&means)
+                    .map(|(g, m)| CurveSeries {
+                        label: &g.label,
+                        curve: m,
+                    })
+                    .collect();
+                let path = dir.join(format!("{}-{}.svg", spec.name, cr.condition));
+                plot::evolution(&path, &format!("{}: schedules", cr.condition), &series, &[])
+                    .map_err(AnalysisError::Plot)?;
+                out.files.push(path);
+            }
+            md.push_str(
+                "\nArea: trapezoid rule over cumulative steps (linear axis); lower is better.\n",
+            );
+            out.write(dir.join(format!("{}.md", spec.name)), &md)?;
+        }
+        Kind::Complexity => {
+            let mut md = String::from(
+                "| condition | L | untrained training-set failure rate | relative to L = 0 | p (vs L = 0) |\n|---|---|---|---|---|\n",
+            );
+            for cr in &runs {
+                let rates: Vec<Vec<f64>> = cr
+                    .groups
+                    .iter()
+                    .map(|(_, rs)| rs.iter().map(|r| r.epochs[0].train_failure_rate).collect())
+                    .collect();
+                let base = Summary::of(&rates[0])?;
+                for ((label, _), r) in cr.groups.iter().zip(&rates) {
+                    let s = Summary::of(r)?;
+                    let p = rank_sum(r, &rates[0])?.p_value;
+                    let _ = writeln!(
+                        md,
+                        "| {} | {label} | {:.4} ± {:.4} | {:.3} | {:.3e} |",
+                        cr.condition,
+                        s.mean,
+                        s.sem,
+                        s.mean / base.mean,
+                        p
+                    );
+                }
+            }
+            out.write(dir.join(format!("{}.md", spec.name)), &md)?;
+        }
+    }
+    Ok(out)
+}
+
+/// (a) and (b) figures of one condition.
+fn figures(
+    spec: &Spec,
+    cr: &ConditionRuns,
+    groups: &[Group],
+    dir: &std::path::Path,
+    out: &mut Outputs,
+) -> Result<(), AnalysisError> {
+    let means: Vec<MeanCurve> = groups
+        .iter()
+        .map(|g| MeanCurve::of(&g.curves))
+        .collect::<Result<_, _>>()?;
+    let mut markers = Vec::new();
+    let mut series_b = Vec::new();
+    let all = spec.thresholds[&cr.condition]
+        .iter()
+        .map(|&t| Threshold::Rate(t))
+        .chain([Threshold::Best]);
+    for threshold in all {
+        if let Outcome::Reached {
+            reference_steps,
+            comparisons,
+            per_group,
+            ..
+        } = thresholded(groups, 0, threshold)?
+        {
+            if let Some(s) = reference_steps {
+                markers.push((threshold.label(), s));
+            }
+            let mut significance = vec![None];
+            significance.extend(comparisons.iter().map(|c| {
+                Some((
+                    c.test.p_value,
+                    c.test.p_value < 0.05 && c.mean_difference > 0.0,
+                ))
+            }));
+            series_b.push(ThresholdSeries {
+                label: threshold.label(),
+                mean: per_group.iter().map(|s| s.mean).collect(),
+                sem: per_group.iter().map(|s| s.sem).collect(),
+                significance,
+            });
+        }
+    }
+    let series_a: Vec<CurveSeries> = groups
+        .iter()
+        .zip(&means)
+        .map(|(g, m)| CurveSeries {
+            label: &g.label,
+            curve: m,
+        })
+        .collect();
+    let a = dir.join(format!("{}-a-evolution.svg", spec.name));
+    plot::evolution(
+        &a,
+        &format!("{}: failure-rate evolution", cr.condition),
+        &series_a,
+        &markers,
+    )
+    .map_err(AnalysisError::Plot)?;
+    out.files.push(a);
+    let labels: Vec<String> = groups.iter().map(|g| g.label.clone()).collect();
+    let b = dir.join(format!("{}-b-thresholded.svg", spec.name));
+    plot::thresholded(
+        &b,
+        &format!("{}: time-thresholded failure rates", cr.condition),
+        &labels,
+        &series_b,
+    )
+    .map_err(AnalysisError::Plot)?;
+    out.files.push(b);
+    Ok(())
+}

@@ -1,0 +1,233 @@
+//! Figures as SVG, styled like the paper's: (a) failure rate against cumulative steps on log-log
+//! axes, one colour per L, a circle at each L's best point, markers at the threshold step counts;
+//! (b) time-thresholded failure rates per L with SEM error bars and significance markers,
+//! detrimental points in red. The SVG backend needs no system fonts.
+
+use feedfreq_stats::MeanCurve;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// One L's mean curve on a figure.
+#[derive(Debug)]
+pub struct CurveSeries<'a> {
+    pub label: &'a str,
+    pub curve: &'a MeanCurve,
+}
+
+/// One threshold's points on a thresholded figure: per L, mean ± SEM (fractions) and, for every
+/// L but the baseline, the p-value and whether it is detrimental.
+#[derive(Debug)]
+pub struct ThresholdSeries {
+    pub label: String,
+    pub mean: Vec<f64>,
+    pub sem: Vec<f64>,
+    /// `None` for the baseline.
+    pub significance: Vec<Option<(f64, bool)>>,
+}
+
+type PlotResult = Result<(), String>;
+
+fn err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> String + '_ {
+    move |e| format!("{}: {e}", path.display())
+}
+
+/// Lowest failure rate shown on log axes; a zero failure rate is drawn at the axis bottom.
+const FLOOR: f64 = 1e-3;
+
+fn colour(i: usize, n: usize) -> RGBColor {
+    // Blue (low L) to red (high L), as the paper's colour bar.
+    let t = if n > 1 {
+        i as f64 / (n - 1) as f64
+    } else {
+        0.0
+    };
+    let lerp = |a: f64, b: f64| (a + (b - a) * t).round() as u8;
+    RGBColor(lerp(30.0, 220.0), lerp(80.0, 40.0), lerp(200.0, 40.0))
+}
+
+/// (a) Failure-rate evolution, log-log; `markers` are threshold step counts (drawn as ticks at
+/// the top of the plot).
+pub fn evolution(
+    path: &Path,
+    title: &str,
+    series: &[CurveSeries<'_>],
+    markers: &[(String, f64)],
+) -> PlotResult {
+    let e = err(path);
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let xs = series
+        .iter()
+        .flat_map(|s| s.curve.steps.iter().copied())
+        .filter(|x| *x > 0.0);
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for x in xs {
+        lo = lo.min(x);
+        hi = hi.max(x);
+    }
+    if !lo.is_finite() {
+        return Err(format!("{}: no points to plot", path.display()));
+    }
+    let lowest = series
+        .iter()
+        .flat_map(|s| s.curve.mean.iter().copied())
+        .fold(1.0f64, f64::min);
+    let y_lo = (lowest * 0.5).clamp(FLOOR, 0.5);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d((lo * 0.8..hi * 1.25).log_scale(), (y_lo..1.0).log_scale())
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc("cumulative environment steps")
+        .y_desc("failure rate (test set)")
+        .draw()
+        .map_err(&e)?;
+    let n = series.len();
+    for (i, s) in series.iter().enumerate() {
+        let c = colour(i, n);
+        let points: Vec<(f64, f64)> = s
+            .curve
+            .steps
+            .iter()
+            .zip(&s.curve.mean)
+            .filter(|(x, _)| **x > 0.0)
+            .map(|(&x, &y)| (x, y.max(y_lo)))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(points.iter().copied(), c.stroke_width(2)))
+            .map_err(&e)?
+            .label(format!("L = {}", s.label))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        if let Some(best) = points.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1)) {
+            chart
+                .draw_series(std::iter::once(Circle::new(best, 6, c.stroke_width(2))))
+                .map_err(&e)?;
+        }
+    }
+    for (label, x) in markers {
+        if *x <= 0.0 {
+            continue;
+        }
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(*x, 1.0), (*x, 0.6)],
+                BLACK.stroke_width(2),
+            )))
+            .map_err(&e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("{label}%"),
+                (*x, 0.55),
+                ("sans-serif", 13),
+            )))
+            .map_err(&e)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerLeft)
+        .draw()
+        .map_err(&e)?;
+    root.present().map_err(&e)
+}
+
+/// (b) Time-thresholded failure rates (percent) per L, one line per threshold, SEM error bars,
+/// ◆ p < 0.05 and ★ p < 0.001 against the baseline, detrimental markers in red.
+pub fn thresholded(
+    path: &Path,
+    title: &str,
+    labels: &[String],
+    series: &[ThresholdSeries],
+) -> PlotResult {
+    let e = err(path);
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let top = series
+        .iter()
+        .flat_map(|s| s.mean.iter().zip(&s.sem).map(|(m, e)| m + e))
+        .fold(0.0f64, f64::max)
+        * 100.0;
+    let n = labels.len();
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-0.5f64..n as f64 - 0.5, 0.0f64..(top * 1.15).max(1.0))
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc("ask likelihood L")
+        .y_desc("best failure rate up to the threshold's step count (%)")
+        .x_labels(n)
+        .x_label_formatter(&|x| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() {
+                labels[i as usize].clone()
+            } else {
+                String::new()
+            }
+        })
+        .draw()
+        .map_err(&e)?;
+    let k = series.len();
+    for (j, s) in series.iter().enumerate() {
+        let c = Palette99::pick(j).to_rgba();
+        let pts: Vec<(f64, f64)> = s
+            .mean
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (i as f64, m * 100.0))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+            .map_err(&e)?
+            .label(if s.label == "best" {
+                "best".to_owned()
+            } else {
+                format!("{} %", s.label)
+            })
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        chart
+            .draw_series(s.mean.iter().zip(&s.sem).enumerate().map(|(i, (m, se))| {
+                ErrorBar::new_vertical(
+                    i as f64,
+                    (m - se) * 100.0,
+                    m * 100.0,
+                    (m + se) * 100.0,
+                    c.stroke_width(1),
+                    8,
+                )
+            }))
+            .map_err(&e)?;
+        for (i, sig) in s.significance.iter().enumerate() {
+            if let Some((p, detrimental)) = *sig
+                && p < 0.05
+            {
+                let glyph = if p < 0.001 { "★" } else { "◆" };
+                let colour = if detrimental { RED } else { BLACK };
+                let dx = (j as f64 - (k as f64 - 1.0) / 2.0) * 0.06;
+                let y = (s.mean[i] + s.sem[i]) * 100.0 + top * 0.03;
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        glyph.to_string(),
+                        (i as f64 + dx, y),
+                        ("sans-serif", 14).into_font().color(&colour),
+                    )))
+                    .map_err(&e)?;
+            }
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(&e)?;
+    root.present().map_err(&e)
+}

@@ -1,0 +1,183 @@
+//! Executes a grid: pending runs in parallel on a rayon pool, one progress bar for the whole
+//! grid (ETA and environment steps per second), every finished run saved at once.
+//!
+//! Each run depends only on its spec entry, its seed and the condition's datasets (built once
+//! and shared read-only), so results are identical for any number of threads.
+
+use crate::grid::{RunKey, Shard, expand};
+use crate::spec::Spec;
+use crate::store::{Store, StoreError};
+use feedfreq_cacla::{Event, Run, RunConfig, TrainError};
+use feedfreq_kinematics::{Condition, Datasets, Split};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+#[derive(Clone, Copy, Debug)]
+pub struct GridOptions {
+    /// Worker threads (0: all cores).
+    pub jobs: usize,
+    pub shard: Option<Shard>,
+    /// Draw a progress bar on stderr.
+    pub progress: bool,
+}
+
+/// What a grid execution did.
+#[derive(Debug, Default)]
+pub struct GridReport {
+    /// Runs of the grid (of this shard, if sharded).
+    pub selected: usize,
+    /// Already finished before this execution.
+    pub skipped: usize,
+    pub completed: usize,
+    /// Runs that stopped with an error; the others still finished and were saved.
+    pub failed: Vec<(RunKey, String)>,
+    pub steps: u64,
+    pub seconds: f64,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum GridError {
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    #[error("cannot build the thread pool: {0}")]
+    Pool(String),
+}
+
+/// The training configuration of one run.
+pub fn run_config(spec: &Spec, key: &RunKey) -> RunConfig {
+    let schedule = spec
+        .schedules
+        .iter()
+        .find(|s| s.label == key.schedule)
+        .expect("keys come from the spec")
+        .schedule
+        .clone();
+    RunConfig {
+        condition: Condition::by_name(&key.condition).expect("checked by the spec"),
+        hyperparams: spec.hyperparams[&key.condition].clone(),
+        schedule,
+        seed: key.seed,
+        epochs: spec.epochs,
+        validation: false,
+        learn: spec.kind != crate::spec::Kind::Complexity,
+    }
+}
+
+/// Runs every pending run of `spec` (or of its shard) and saves each as it finishes.
+pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<GridReport, GridError> {
+    let mut runs = expand(spec);
+    if let Some(shard) = options.shard {
+        runs = shard.select(&runs);
+    }
+    let mut report = GridReport {
+        selected: runs.len(),
+        ..GridReport::default()
+    };
+    let pending: Vec<RunKey> = runs.into_iter().filter(|k| !store.is_finished(k)).collect();
+    report.skipped = report.selected - pending.len();
+    if pending.is_empty() {
+        return Ok(report);
+    }
+    let mut datasets = BTreeMap::new();
+    for key in &pending {
+        datasets.entry(key.condition.clone()).or_insert_with(|| {
+            Datasets::generate(
+                &Condition::by_name(&key.condition).expect("checked"),
+                spec.dataset_seed,
+            )
+        });
+    }
+    let episodes: u64 = pending
+        .iter()
+        .map(|k| u64::from(spec.epochs) * datasets[&k.condition].train.len() as u64)
+        .sum();
+    let bar = progress_bar(episodes, options.progress);
+    bar.set_message(format!("{} runs", pending.len()));
+    let steps = AtomicU64::new(0);
+    let start = Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs)
+        .build()
+        .map_err(|e| GridError::Pool(e.to_string()))?;
+    let results: Vec<(RunKey, Result<(), String>)> = pool.install(|| {
+        pending
+            .par_iter()
+            .map(|key| {
+                let outcome = execute(
+                    spec,
+                    store,
+                    key,
+                    &datasets[&key.condition],
+                    &bar,
+                    &steps,
+                    start,
+                );
+                (key.clone(), outcome)
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    for (key, outcome) in results {
+        match outcome {
+            Ok(()) => report.completed += 1,
+            Err(e) => report.failed.push((key, e)),
+        }
+    }
+    report.steps = steps.load(Ordering::Relaxed);
+    report.seconds = start.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+fn execute(
+    spec: &Spec,
+    store: &Store,
+    key: &RunKey,
+    data: &Datasets,
+    bar: &ProgressBar,
+    steps: &AtomicU64,
+    start: Instant,
+) -> Result<(), String> {
+    let train = || -> Result<_, TrainError> {
+        let mut run = Run::new(run_config(spec, key), data)?;
+        let initial = run.evaluate(Split::Test)?;
+        let mut epochs = Vec::with_capacity(spec.epochs as usize);
+        let mut observer = |event: Event<'_>| {
+            if let Event::Episode { steps: s } = event {
+                let total = steps.fetch_add(u64::from(s), Ordering::Relaxed) + u64::from(s);
+                bar.inc(1);
+                if bar.position().is_multiple_of(256) {
+                    let rate = total as f64 / start.elapsed().as_secs_f64().max(1e-9);
+                    bar.set_message(format!("{rate:.0} steps/s"));
+                }
+            }
+        };
+        for _ in 0..spec.epochs {
+            epochs.push(run.train_epoch(&mut observer)?);
+        }
+        Ok((initial, epochs))
+    };
+    let (initial, epochs) = train().map_err(|e| e.to_string())?;
+    store
+        .save(&store.record(key.clone(), initial, epochs))
+        .map_err(|e| e.to_string())
+}
+
+fn progress_bar(len: u64, visible: bool) -> ProgressBar {
+    let target = if visible {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    let bar = ProgressBar::with_draw_target(Some(len), target);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {percent}% of episodes, {msg} (eta {eta})",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar
+}

@@ -1,0 +1,392 @@
+//! Experiment specs: one TOML file per paper artefact in `experiments/`.
+//!
+//! A spec names conditions, the L grid and/or named schedules, the number of seeds, epochs,
+//! thresholds per condition, and a `[quick]` reduction. Unknown keys are errors; every error
+//! names the file, the key, the bad value and what is allowed.
+
+use feedfreq_cacla::Hyperparams;
+use feedfreq_kinematics::Condition;
+use feedfreq_teacher::{AskLikelihood, Schedule};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// What a spec produces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// Table 3: effect sizes of every L against L = 0 at every threshold of every condition.
+    EffectTable,
+    /// A condition's figure: (a) failure-rate evolution, (b) time-thresholded failure rates.
+    Curves,
+    /// Schedules compared by their learning curves and the area under them.
+    Schedules,
+    /// Relative task complexity: failure rate of untrained agents on the training set with each
+    /// L and no policy updates, normalised to L = 0.
+    Complexity,
+}
+
+/// A named piecewise schedule: `pieces = [[1, 0.0], [14, 0.5], [18, 0.99]]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NamedSchedule {
+    pub label: String,
+    pub pieces: Vec<(u32, f64)>,
+}
+
+/// The `[quick]` reduction; absent keys keep the spec's value.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Reduction {
+    pub conditions: Option<Vec<String>>,
+    pub ask_likelihoods: Option<Vec<f64>>,
+    pub seeds: Option<u32>,
+    pub epochs: Option<u32>,
+}
+
+/// A spec file as written.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpecFile {
+    pub name: String,
+    pub kind: Kind,
+    #[serde(default)]
+    pub description: String,
+    pub conditions: Vec<String>,
+    #[serde(default)]
+    pub ask_likelihoods: Vec<f64>,
+    #[serde(default)]
+    pub schedules: Vec<NamedSchedule>,
+    /// Agents per schedule: seeds 1..=seeds.
+    pub seeds: u32,
+    #[serde(default = "default_epochs")]
+    pub epochs: u32,
+    /// Seed of the datasets (shared by every agent).
+    #[serde(default)]
+    pub dataset_seed: u64,
+    /// Hyperparameter file per condition (default `experiments/hyperparams/<condition>.toml`).
+    #[serde(default)]
+    pub hyperparams: BTreeMap<String, PathBuf>,
+    /// Failure-rate thresholds in percent per condition.
+    #[serde(default)]
+    pub thresholds: BTreeMap<String, Vec<f64>>,
+    pub quick: Option<Reduction>,
+}
+
+fn default_epochs() -> u32 {
+    100
+}
+
+/// `paper`: the spec as written; `quick`: with its `[quick]` reduction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scale {
+    Paper,
+    Quick,
+}
+
+impl Scale {
+    pub fn name(self) -> &'static str {
+        match self {
+            Scale::Paper => "paper",
+            Scale::Quick => "quick",
+        }
+    }
+}
+
+/// One entry of the schedule axis of the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScheduleEntry {
+    /// `0.5` for a constant L, the spec's label for a named schedule.
+    pub label: String,
+    pub schedule: Schedule,
+}
+
+/// A spec at one scale, checked, with its hyperparameters loaded.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Spec {
+    pub name: String,
+    pub kind: Kind,
+    pub description: String,
+    pub scale: Scale,
+    pub conditions: Vec<String>,
+    pub schedules: Vec<ScheduleEntry>,
+    pub seeds: u32,
+    pub epochs: u32,
+    pub dataset_seed: u64,
+    /// Thresholds as fractions, per condition.
+    pub thresholds: BTreeMap<String, Vec<f64>>,
+    pub hyperparams: BTreeMap<String, Hyperparams>,
+}
+
+/// A spec that cannot be used: file, key, value and what is allowed.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {message}")]
+pub struct SpecError {
+    pub file: String,
+    pub message: String,
+}
+
+impl SpecFile {
+    pub fn parse(text: &str, file: &str) -> Result<SpecFile, SpecError> {
+        toml::from_str(text).map_err(|e| SpecError {
+            file: file.into(),
+            message: e.to_string().trim_end().to_owned(),
+        })
+    }
+}
+
+impl Spec {
+    /// Reads, checks and resolves the spec at `path` for `scale`; hyperparameter paths are
+    /// relative to `root`.
+    pub fn load(path: &Path, scale: Scale, root: &Path) -> Result<Spec, SpecError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SpecError {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
+        Spec::from_toml(&text, &file, scale, root)
+    }
+
+    pub fn from_toml(text: &str, file: &str, scale: Scale, root: &Path) -> Result<Spec, SpecError> {
+        let raw = SpecFile::parse(text, file)?;
+        raw.resolve(file, scale, root)
+    }
+}
+
+impl SpecFile {
+    /// Applies the scale and checks every value.
+    pub fn resolve(&self, file: &str, scale: Scale, root: &Path) -> Result<Spec, SpecError> {
+        let err = |message: String| SpecError {
+            file: file.into(),
+            message,
+        };
+        let mut conditions = self.conditions.clone();
+        let mut ls = self.ask_likelihoods.clone();
+        let (mut seeds, mut epochs) = (self.seeds, self.epochs);
+        if scale == Scale::Quick {
+            let q = self.quick.clone().ok_or_else(|| {
+                err("no [quick] table: `--scale quick` needs one (keys: conditions, ask_likelihoods, seeds, epochs)".into())
+            })?;
+            conditions = q.conditions.unwrap_or(conditions);
+            ls = q.ask_likelihoods.unwrap_or(ls);
+            seeds = q.seeds.unwrap_or(seeds);
+            epochs = q.epochs.unwrap_or(epochs);
+        }
+        if conditions.is_empty() {
+            return Err(err("conditions = []: name at least one condition".into()));
+        }
+        for (i, c) in conditions.iter().enumerate() {
+            Condition::by_name(c).map_err(|e| err(format!("conditions[{i}]: {e}")))?;
+        }
+        if seeds == 0 {
+            return Err(err(
+                "seeds = 0: allowed is a whole number >= 1 (agents per schedule)".into(),
+            ));
+        }
+        if epochs == 0 {
+            return Err(err("epochs = 0: allowed is a whole number >= 1".into()));
+        }
+        let mut schedules = Vec::new();
+        for (i, &l) in ls.iter().enumerate() {
+            let schedule = Schedule::constant(l)
+                .map_err(|e| err(format!("ask_likelihoods[{i}] = {l}: {e}")))?;
+            schedules.push(ScheduleEntry {
+                label: AskLikelihood::new(l).expect("checked").to_string(),
+                schedule,
+            });
+        }
+        for (i, s) in self.schedules.iter().enumerate() {
+            let schedule = Schedule::piecewise(&s.pieces).map_err(|e| {
+                err(format!(
+                    "schedules[{i}] (`{}`).pieces = {:?}: {e}",
+                    s.label, s.pieces
+                ))
+            })?;
+            schedules.push(ScheduleEntry {
+                label: s.label.clone(),
+                schedule,
+            });
+        }
+        if schedules.is_empty() {
+            return Err(err(
+                "no schedules: give ask_likelihoods = [...] or [[schedules]]".into(),
+            ));
+        }
+        let mut labels: Vec<&str> = schedules.iter().map(|s| s.label.as_str()).collect();
+        labels.sort_unstable();
+        if let Some(w) = labels.windows(2).find(|w| w[0] == w[1]) {
+            return Err(err(format!("schedule `{}` appears twice", w[0])));
+        }
+        let needs_baseline = matches!(
+            self.kind,
+            Kind::EffectTable | Kind::Curves | Kind::Complexity
+        );
+        if needs_baseline && schedules[0].label != "0" {
+            return Err(err(format!(
+                "ask_likelihoods = {ls:?}: a {:?} spec compares against L = 0, which must come first",
+                self.kind
+            )));
+        }
+        for key in self.thresholds.keys().chain(self.hyperparams.keys()) {
+            if !self.conditions.contains(key) {
+                return Err(err(format!(
+                    "`{key}` in [thresholds] or [hyperparams] is not one of conditions = {:?}",
+                    self.conditions
+                )));
+            }
+        }
+        let mut thresholds = BTreeMap::new();
+        for c in &conditions {
+            let t = self.thresholds.get(c).cloned().unwrap_or_default();
+            if matches!(self.kind, Kind::EffectTable | Kind::Curves) && t.is_empty() {
+                return Err(err(format!(
+                    "thresholds.{c} is missing: failure-rate thresholds in percent, e.g. [50, 25, 10]"
+                )));
+            }
+            if let Some(bad) = t.iter().find(|v| !(**v > 0.0 && **v <= 100.0)) {
+                return Err(err(format!(
+                    "thresholds.{c} holds {bad}: allowed are percentages in (0, 100]"
+                )));
+            }
+            thresholds.insert(c.clone(), t.iter().map(|v| v / 100.0).collect());
+        }
+        let mut hyperparams = BTreeMap::new();
+        for c in &conditions {
+            let path = match self.hyperparams.get(c) {
+                Some(p) if p.is_absolute() => p.clone(),
+                Some(p) => root.join(p),
+                None => default_hyperparams_path(root, c),
+            };
+            let hp = Hyperparams::load(&path)
+                .map_err(|e| err(format!("hyperparameters of {c}: {e}")))?;
+            hyperparams.insert(c.clone(), hp);
+        }
+        Ok(Spec {
+            name: self.name.clone(),
+            kind: self.kind,
+            description: self.description.clone(),
+            scale,
+            conditions,
+            schedules,
+            seeds,
+            epochs,
+            dataset_seed: self.dataset_seed,
+            thresholds,
+            hyperparams,
+        })
+    }
+}
+
+/// `experiments/hyperparams/<base>.toml` under `root`, where `<base>` is the paper condition the
+/// name starts with (`nao4-alt` and `nao4-right` use `nao4`).
+pub fn default_hyperparams_path(root: &Path, condition: &str) -> PathBuf {
+    const BASES: [&str; 5] = ["nao2", "nao4", "kuka2", "kuka4", "kuka7"];
+    let base = BASES
+        .iter()
+        .find(|b| condition.starts_with(*b))
+        .copied()
+        .unwrap_or(condition);
+    root.join("experiments/hyperparams")
+        .join(format!("{base}.toml"))
+}
+
+impl Spec {
+    /// FNV-1a 64 of the resolved spec's canonical JSON (hyperparameter values included) and the
+    /// software version: results carry it so a changed spec is never mixed with old results.
+    pub fn hash(&self) -> String {
+        let text = serde_json::to_string(self).expect("spec serialises");
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in text.bytes().chain(crate::VERSION.bytes()) {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn root() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    }
+
+    const GOOD: &str = r#"
+        name = "t"
+        kind = "effect-table"
+        conditions = ["nao2"]
+        ask_likelihoods = [0.0, 0.5]
+        seeds = 2
+        epochs = 3
+        [thresholds]
+        nao2 = [10, 5]
+        [quick]
+        seeds = 1
+        epochs = 1
+    "#;
+
+    fn load(text: &str, scale: Scale) -> Result<Spec, SpecError> {
+        Spec::from_toml(text, "t.toml", scale, &root())
+    }
+
+    #[test]
+    fn scales_apply_the_reduction() {
+        let paper = load(GOOD, Scale::Paper).unwrap();
+        assert_eq!((paper.seeds, paper.epochs), (2, 3));
+        assert_eq!(paper.thresholds["nao2"], [0.1, 0.05]);
+        let quick = load(GOOD, Scale::Quick).unwrap();
+        assert_eq!((quick.seeds, quick.epochs), (1, 1));
+        assert_ne!(paper.hash(), quick.hash());
+        assert_eq!(paper.hash(), load(GOOD, Scale::Paper).unwrap().hash());
+    }
+
+    #[test]
+    fn errors_name_file_key_value_and_what_is_allowed() {
+        let cases = [
+            (GOOD.replace("seeds = 2", "seeds = 0"), "seeds = 0: allowed"),
+            (
+                GOOD.replace("[0.0, 0.5]", "[0.0, 1.0]"),
+                "ask_likelihoods[1] = 1: ask likelihood 1 is outside [0, 1)",
+            ),
+            (
+                GOOD.replace("[\"nao2\"]", "[\"nao9\"]"),
+                "conditions[0]: unknown condition `nao9`: allowed are nao2",
+            ),
+            (
+                GOOD.replace("epochs = 3", "epochs = 3\nepoch = 4"),
+                "unknown field `epoch`",
+            ),
+            (
+                GOOD.replace("nao2 = [10, 5]", "nao2 = [10, 500]"),
+                "thresholds.nao2 holds 500",
+            ),
+            (GOOD.replace("[0.0, 0.5]", "[0.5, 0.0]"), "must come first"),
+            (GOOD.replace("seeds = 2", "seeds = \"many\""), "seeds"),
+        ];
+        for (text, want) in cases {
+            let e = load(&text, Scale::Paper).unwrap_err().to_string();
+            assert!(
+                e.starts_with("t.toml: ") && e.contains(want),
+                "want `{want}` in: {e}"
+            );
+        }
+        let bad_schedule = GOOD.replace(
+            "[quick]",
+            "[[schedules]]\nlabel = \"a\"\npieces = [[1, 0.0], [1, 0.5]]\n[quick]",
+        );
+        let e = load(&bad_schedule, Scale::Paper).unwrap_err().to_string();
+        assert!(
+            e.contains("schedules[0] (`a`).pieces") && e.contains("strictly increase"),
+            "{e}"
+        );
+        let no_quick = GOOD.split("[quick]").next().unwrap().to_owned();
+        assert!(
+            load(&no_quick, Scale::Quick)
+                .unwrap_err()
+                .to_string()
+                .contains("no [quick] table")
+        );
+    }
+}

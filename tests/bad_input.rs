@@ -1,0 +1,156 @@
+//! Bad input: one clear error line naming what was wrong, a non-zero exit, no results touched.
+
+mod common;
+use common::*;
+
+const GOOD: &str = r#"
+name = "bad"
+kind = "effect-table"
+conditions = ["nao2"]
+ask_likelihoods = [0.0, 0.5]
+seeds = 2
+epochs = 1
+[thresholds]
+nao2 = [50]
+[quick]
+"#;
+
+fn reproduce_spec(text: &str, tag: &str) -> (String, Scratch) {
+    let scratch = Scratch::new(tag);
+    let spec = scratch.path().join("spec.toml");
+    std::fs::write(&spec, text).unwrap();
+    let results = scratch.path().join("results");
+    let out = xtask()
+        .args(["reproduce"])
+        .arg(&spec)
+        .arg("--results")
+        .arg(&results)
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "{tag}: should fail");
+    assert!(!results.exists(), "{tag}: results were touched");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "{tag}: {stderr}");
+    (stderr, scratch)
+}
+
+#[test]
+fn bad_specs_fail_cleanly() {
+    let cases = [
+        (
+            "malformed",
+            GOOD.replace("seeds = 2", "seeds = = 2"),
+            "spec.toml",
+        ),
+        (
+            "unknown-condition",
+            GOOD.replace("\"nao2\"]", "\"nao3\"]"),
+            "unknown condition `nao3`: allowed are nao2, nao4, kuka2, kuka4, kuka7",
+        ),
+        (
+            "l-out-of-range",
+            GOOD.replace("0.5]", "1.0]"),
+            "ask_likelihoods[1] = 1: ask likelihood 1 is outside [0, 1)",
+        ),
+        (
+            "no-seeds",
+            GOOD.replace("seeds = 2", "seeds = 0"),
+            "seeds = 0: allowed is a whole number >= 1",
+        ),
+        (
+            "schedule-epochs",
+            GOOD.replace(
+                "[quick]",
+                "[[schedules]]\nlabel = \"a\"\npieces = [[1, 0.0], [9, 0.5], [4, 0.9]]\n[quick]",
+            ),
+            "pieces = [(1, 0.0), (9, 0.5), (4, 0.9)]: schedule epochs must start at 1 and strictly increase",
+        ),
+        (
+            "unknown-key",
+            GOOD.replace("epochs = 1", "epochs = 1\nseed = 3"),
+            "unknown field `seed`",
+        ),
+    ];
+    for (tag, text, want) in cases {
+        let (stderr, _scratch) = reproduce_spec(&text, tag);
+        assert!(
+            stderr.contains(want) && stderr.contains("spec.toml"),
+            "{tag}: want `{want}` in\n{stderr}"
+        );
+    }
+}
+
+#[test]
+fn bad_command_lines_fail_cleanly() {
+    for (args, want) in [
+        (
+            vec!["reproduce", "table9"],
+            "unknown target `table9`: allowed are table1, all",
+        ),
+        (
+            vec!["train", "--condition", "nao2", "--ask-likelihood", "1.5"],
+            "outside [0, 1)",
+        ),
+        (
+            vec!["fk", "--condition", "kuka7", "--joints", "1,2"],
+            "kuka7 needs 7 values",
+        ),
+        (vec!["reproduce", "table3", "--shard", "4/4"], "0 <= K < N"),
+    ] {
+        let out = xtask().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && stderr.contains(want) && !stderr.contains("panicked"),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
+#[test]
+fn a_changed_spec_is_not_mixed_with_old_results() {
+    let scratch = Scratch::new("changed-spec");
+    let spec = scratch.path().join("spec.toml");
+    let results = scratch.path().join("results");
+    std::fs::write(&spec, GOOD).unwrap();
+    let run = || {
+        xtask()
+            .arg("reproduce")
+            .arg(&spec)
+            .arg("--results")
+            .arg(&results)
+            .output()
+            .unwrap()
+    };
+    assert!(run().status.success());
+    let before = files(&results);
+    std::fs::write(&spec, GOOD.replace("epochs = 1", "epochs = 2")).unwrap();
+    let out = run();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success()
+            && stderr.contains("holds results of a different spec")
+            && stderr.contains("--fresh"),
+        "{stderr}"
+    );
+    assert_eq!(files(&results), before, "old results untouched");
+    let fresh = xtask()
+        .arg("reproduce")
+        .arg(&spec)
+        .arg("--fresh")
+        .arg("--results")
+        .arg(&results)
+        .output()
+        .unwrap();
+    assert!(fresh.status.success());
+    let kept = std::fs::read_dir(results.join("bad"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with("paper.replaced-")
+        })
+        .count();
+    assert_eq!(kept, 1, "the old results are kept, not deleted");
+}

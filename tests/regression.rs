@@ -1,0 +1,63 @@
+//! CI regression of effect sizes: the quick scale of `tests/regression.toml` (NAO 2 DoF, 10
+//! agents, L in {0, 0.5, 0.99}, 10 epochs) end to end through `cargo xtask reproduce`, compared
+//! with `tests/golden/regression.csv` (rewritten only by `cargo xtask bless`).
+//!
+//! Tolerances: runs are bit-identical on one build and machine, so the bands only absorb
+//! floating-point differences between platforms: each effect within ±2 percentage points, each
+//! reference step count within 5 %, each p-value within a factor of 10^0.5, and the same rows.
+
+mod common;
+use common::*;
+
+fn parse(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect()
+}
+
+fn num(s: &str) -> Option<f64> {
+    s.parse().ok()
+}
+
+#[test]
+fn effect_sizes_stay_in_their_bands() {
+    let scratch = Scratch::new("regression");
+    run_ok(
+        xtask()
+            .args([
+                "reproduce",
+                "tests/regression.toml",
+                "--scale",
+                "quick",
+                "--jobs",
+                "2",
+                "--results",
+            ])
+            .arg(scratch.path()),
+    );
+    let got =
+        std::fs::read_to_string(scratch.path().join("regression/quick/regression.csv")).unwrap();
+    let want = std::fs::read_to_string(root().join("tests/golden/regression.csv")).unwrap();
+    let (got, want) = (parse(&got), parse(&want));
+    assert_eq!(
+        got.len(),
+        want.len(),
+        "rows differ:\n{got:?}\nvs golden\n{want:?}"
+    );
+    for (g, w) in got.iter().zip(&want) {
+        let row = format!("{g:?} vs golden {w:?}");
+        assert_eq!(&g[..2], &w[..2], "condition/threshold: {row}");
+        assert_eq!(g[3], w[3], "L: {row}");
+        match (num(&g[2]), num(&w[2])) {
+            (Some(a), Some(b)) => assert!((a - b).abs() <= 0.05 * b, "reference steps: {row}"),
+            (a, b) => assert_eq!(a.is_some(), b.is_some(), "reached: {row}"),
+        }
+        if let (Some(a), Some(b)) = (num(&g[4]), num(&w[4])) {
+            assert!((a - b).abs() <= 2.0, "effect: {row}");
+        }
+        if let (Some(a), Some(b)) = (num(&g[5]), num(&w[5])) {
+            assert!((a.log10() - b.log10()).abs() <= 0.5, "p-value: {row}");
+        }
+    }
+}

@@ -1,0 +1,105 @@
+//! A grid killed mid-way resumes and ends with the same files as an uninterrupted run, and the
+//! files do not depend on the number of threads.
+
+mod common;
+use common::*;
+use std::time::{Duration, Instant};
+
+const SPEC: &str = "tests/regression.toml";
+
+fn run_files(dir: &std::path::Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
+    files(&dir.join("regression/quick"))
+        .into_iter()
+        .filter(|(p, _)| {
+            p.extension()
+                .is_some_and(|e| e == "json" || e == "csv" || e == "md")
+        })
+        .collect()
+}
+
+#[test]
+fn killed_grid_resumes_to_identical_files() {
+    let scratch = Scratch::new("resume");
+    let (a, b) = (scratch.path().join("a"), scratch.path().join("b"));
+    // Uninterrupted, one thread.
+    run_ok(
+        xtask()
+            .args([
+                "reproduce",
+                SPEC,
+                "--scale",
+                "quick",
+                "--jobs",
+                "1",
+                "--results",
+            ])
+            .arg(&a),
+    );
+    // Two threads, killed once a few runs are saved, then resumed.
+    let mut child = xtask()
+        .args([
+            "reproduce",
+            SPEC,
+            "--scale",
+            "quick",
+            "--jobs",
+            "2",
+            "--results",
+        ])
+        .arg(&b)
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    let saved = |dir: &std::path::Path| {
+        files(dir)
+            .iter()
+            .filter(|(p, _)| p.to_string_lossy().contains("seed"))
+            .count()
+    };
+    while saved(&b) < 4 && started.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let partial = saved(&b);
+    assert!(
+        partial >= 4,
+        "the grid saved {partial} runs before the kill"
+    );
+    assert!(
+        partial < 30,
+        "killed too late to test resuming ({partial} of 30 runs)"
+    );
+    let out = run_ok(
+        xtask()
+            .args([
+                "reproduce",
+                SPEC,
+                "--scale",
+                "quick",
+                "--jobs",
+                "2",
+                "--results",
+            ])
+            .arg(&b),
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains(&format!("{partial} already finished")),
+        "{stderr}"
+    );
+    // No temporary files left behind, and identical results.
+    assert!(
+        files(&b)
+            .iter()
+            .all(|(p, _)| !p.to_string_lossy().contains(".tmp"))
+    );
+    let (fa, fb) = (run_files(&a), run_files(&b));
+    assert_eq!(fa.len(), fb.len());
+    for ((pa, ca), (pb, cb)) in fa.iter().zip(&fb) {
+        assert_eq!(pa, pb);
+        assert!(ca == cb, "{} differs between the runs", pa.display());
+    }
+}

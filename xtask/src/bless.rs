@@ -1,0 +1,36 @@
+//! `cargo xtask bless`: rerun the CI regression spec and rewrite its golden file. Never run
+//! automatically: a changed golden file is a reviewed change of the learner's behaviour.
+
+use crate::paths;
+use anyhow::{Context, Result, bail};
+use std::path::PathBuf;
+use std::process::Command;
+
+pub fn run() -> Result<()> {
+    let root = paths::root();
+    let results = root.join("target/bless-results");
+    if results.exists() {
+        std::fs::remove_dir_all(&results)
+            .with_context(|| format!("removing {}", results.display()))?;
+    }
+    let exe = std::env::current_exe()?;
+    let status = Command::new(exe)
+        .args([
+            "reproduce",
+            "tests/regression.toml",
+            "--scale",
+            "quick",
+            "--results",
+        ])
+        .arg(&results)
+        .status()?;
+    if !status.success() {
+        bail!("the regression spec failed; golden file unchanged");
+    }
+    let produced = results.join("regression/quick/regression.csv");
+    let golden: PathBuf = root.join("tests/golden/regression.csv");
+    std::fs::create_dir_all(golden.parent().expect("has parent"))?;
+    std::fs::copy(&produced, &golden).with_context(|| format!("copying {}", produced.display()))?;
+    eprintln!("blessed {}", golden.display());
+    Ok(())
+}

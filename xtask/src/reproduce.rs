@@ -1,0 +1,153 @@
+//! `cargo xtask reproduce <target>`: regenerate a paper table or figure from its spec.
+
+use crate::{paths, table1};
+use anyhow::{Context, Result, bail};
+use feedfreq_bench_harness::analysis;
+use feedfreq_bench_harness::grid::Shard;
+use feedfreq_bench_harness::runner::{GridOptions, run_grid};
+use feedfreq_bench_harness::spec::{Scale, Spec};
+use feedfreq_bench_harness::store::Store;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args, Debug)]
+pub struct ReproduceArgs {
+    /// `table1`, a spec name in experiments/ (`table3`, `fig-nao2`, ...), `all`, or a path to a
+    /// spec file.
+    target: String,
+    /// `paper`: the spec as written; `quick`: the reduction its [quick] table declares.
+    #[arg(long, default_value = "paper", value_parser = ["paper", "quick"])]
+    scale: String,
+    /// Worker threads (default: all cores).
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
+    /// Run only slice K of N (0-based K), e.g. for a Slurm job array.
+    #[arg(long)]
+    shard: Option<Shard>,
+    /// Start afresh when the results folder holds results of a different spec (the old folder
+    /// is kept under a new name).
+    #[arg(long)]
+    fresh: bool,
+    /// Results folder (relative paths are relative to the workspace root).
+    #[arg(long, default_value = "results")]
+    results: PathBuf,
+}
+
+/// Spec names in `experiments/`, sorted.
+fn available_specs() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(paths::root().join("experiments"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.strip_suffix(".toml").map(str::to_owned)
+        })
+        .collect();
+    names.sort();
+    names
+}
+
+fn spec_path(target: &str) -> Result<PathBuf> {
+    if target.ends_with(".toml") || target.contains('/') {
+        let p = paths::resolve(Path::new(target));
+        if !p.exists() {
+            bail!("spec file {} does not exist", p.display());
+        }
+        return Ok(p);
+    }
+    let p = paths::root()
+        .join("experiments")
+        .join(format!("{target}.toml"));
+    if !p.exists() {
+        bail!(
+            "unknown target `{target}`: allowed are table1, all, a spec file path, or one of: {}",
+            available_specs().join(", ")
+        );
+    }
+    Ok(p)
+}
+
+pub fn run(args: &ReproduceArgs) -> Result<()> {
+    let results = paths::resolve(&args.results);
+    match args.target.as_str() {
+        "table1" => table1::run(&results),
+        "all" => {
+            table1::run(&results)?;
+            for name in available_specs() {
+                let path = spec_path(&name)?;
+                run_spec(&path, args, &results)?;
+            }
+            Ok(())
+        }
+        target => run_spec(&spec_path(target)?, args, &results),
+    }
+}
+
+fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
+    let scale = if args.scale == "quick" {
+        Scale::Quick
+    } else {
+        Scale::Paper
+    };
+    let spec = Spec::load(path, scale, &paths::root())?;
+    let store = Store::open(results, &spec, args.fresh)?;
+    let runs = feedfreq_bench_harness::grid::expand(&spec).len();
+    eprintln!(
+        "{} ({} scale): {} conditions x {} schedules x {} seeds = {runs} runs of {} epochs -> {}",
+        spec.name,
+        scale.name(),
+        spec.conditions.len(),
+        spec.schedules.len(),
+        spec.seeds,
+        spec.epochs,
+        store.dir().display()
+    );
+    let progress = std::env::var_os("CI").is_none() && std::io::stderr().is_terminal();
+    let report = run_grid(
+        &spec,
+        &store,
+        GridOptions {
+            jobs: args.jobs,
+            shard: args.shard,
+            progress,
+        },
+    )?;
+    eprintln!(
+        "{} runs selected: {} already finished, {} trained now ({} steps in {:.1} s, {:.0} steps/s)",
+        report.selected,
+        report.skipped,
+        report.completed,
+        report.steps,
+        report.seconds,
+        report.steps as f64 / report.seconds.max(1e-9)
+    );
+    if !report.failed.is_empty() {
+        for (key, e) in &report.failed {
+            eprintln!("run {key} failed: {e}");
+        }
+        bail!(
+            "{} of {} runs failed; the others are saved, rerun to retry the failed ones",
+            report.failed.len(),
+            report.selected
+        );
+    }
+    if args.shard.is_some() {
+        let missing = feedfreq_bench_harness::grid::expand(&spec)
+            .iter()
+            .filter(|k| !store.is_finished(k))
+            .count();
+        if missing > 0 {
+            eprintln!("shard done; {missing} runs of other shards missing, analysis skipped");
+            return Ok(());
+        }
+    }
+    let outputs = analysis::analyse(&spec, &store).context("analysis")?;
+    if let Some(table) = &outputs.table {
+        print!("{}", table.to_markdown());
+    }
+    for f in &outputs.files {
+        eprintln!("wrote {}", f.display());
+    }
+    Ok(())
+}
