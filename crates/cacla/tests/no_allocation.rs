@@ -1,0 +1,60 @@
+//! The training loop allocates nothing per step: a counting global allocator sees no allocation
+//! while an agent trains thousands of steps with the teacher in the loop.
+
+use feedfreq_cacla::{Hyperparams, Run, RunConfig};
+use feedfreq_kinematics::{Condition, Datasets};
+use feedfreq_teacher::Schedule;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call to the system allocator unchanged; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn training_steps_do_not_allocate() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../experiments/hyperparams/kuka7.toml"
+    );
+    let hyperparams = Hyperparams::load(std::path::Path::new(path)).unwrap();
+    for condition in [Condition::nao4(), Condition::kuka7()] {
+        let data = Datasets::generate(&condition, 0);
+        let config = RunConfig {
+            condition,
+            hyperparams: hyperparams.clone(),
+            schedule: Schedule::constant(0.5).unwrap(),
+            seed: 1,
+            epochs: 1,
+            validation: false,
+            learn: true,
+        };
+        let mut run = Run::new(config, &data).unwrap();
+        run.train_steps(100).unwrap(); // warm up
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let steps = run.train_steps(5_000).unwrap();
+        let after = ALLOCATIONS.load(Ordering::Relaxed);
+        assert!(steps >= 5_000);
+        assert_eq!(
+            after - before,
+            0,
+            "{} allocations in {steps} steps",
+            after - before
+        );
+    }
+}
