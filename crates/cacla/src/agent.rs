@@ -145,7 +145,9 @@ impl CaclaVar {
             actor_updates = (f64::from(td_error) / self.variance.sqrt()).ceil() as u32;
             for _ in 0..actor_updates {
                 self.actor.zero_grad();
-                self.actor.forward(state);
+                // The first update usually finds the exploration's forward pass of `state` still
+                // in the workspace.
+                self.actor.forward_cached(state);
                 self.actor.backward_mse(action);
                 self.actor_opt.step(&mut self.actor);
             }

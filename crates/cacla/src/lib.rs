@@ -20,4 +20,6 @@ pub mod training;
 pub use agent::CaclaVar;
 pub use environment::Reaching;
 pub use hyperparams::{Hyperparams, NetworkSpec};
-pub use training::{EpochMetrics, Evaluation, Event, Run, RunConfig, TrainError, train};
+pub use training::{
+    EpochMetrics, Evaluation, Event, Run, RunConfig, TrainError, WorkCounts, train,
+};

@@ -85,6 +85,17 @@ pub struct EpochMetrics {
     pub validation_positioning_error: Option<f64>,
 }
 
+/// How much network work training has done: every executed step runs the actor forward; every
+/// learned step runs a critic training step (and a critic forward of s' when it bootstraps);
+/// every actor update runs an actor training step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WorkCounts {
+    pub steps: u64,
+    pub learned: u64,
+    pub bootstrapped: u64,
+    pub actor_updates: u64,
+}
+
 /// Progress reported while training.
 #[derive(Debug)]
 pub enum Event<'a> {
@@ -129,6 +140,7 @@ pub struct Run<'d> {
     cumulative_steps: u64,
     consultations: u64,
     last_failure_rate: Option<f64>,
+    work: WorkCounts,
     state: Vec<f32>,
     next_state: Vec<f32>,
     action: Vec<f32>,
@@ -168,6 +180,7 @@ impl<'d> Run<'d> {
             cumulative_steps: 0,
             consultations: 0,
             last_failure_rate: None,
+            work: WorkCounts::default(),
             state: vec![0.0; sd],
             next_state: vec![0.0; sd],
             action: vec![0.0; ad],
@@ -182,6 +195,13 @@ impl<'d> Run<'d> {
     }
     pub fn cumulative_steps(&self) -> u64 {
         self.cumulative_steps
+    }
+    /// Network work done in training so far (for FLOP accounting).
+    pub fn work(&self) -> WorkCounts {
+        WorkCounts {
+            steps: self.cumulative_steps,
+            ..self.work
+        }
     }
 
     fn diverged(&self, e: NonFinite) -> TrainError {
@@ -251,7 +271,8 @@ impl<'d> Run<'d> {
             if self.config.learn {
                 self.env.state(&mut self.next_state);
                 let reward = if t.reached { 1.0 } else { 0.0 };
-                self.agent
+                let update = self
+                    .agent
                     .learn(
                         &self.state,
                         &self.action,
@@ -260,6 +281,9 @@ impl<'d> Run<'d> {
                         t.reached,
                     )
                     .map_err(|e| self.diverged(e))?;
+                self.work.learned += 1;
+                self.work.bootstrapped += u64::from(!t.reached);
+                self.work.actor_updates += u64::from(update.actor_updates);
                 std::mem::swap(&mut self.state, &mut self.next_state);
             } else {
                 self.env.state(&mut self.state);

@@ -23,15 +23,6 @@ fn shapes() -> Vec<(&'static str, MlpShape)> {
     ]
 }
 
-/// FLOPs of one training step: forward (2 per MAC), backward (2 per MAC for dW, 2 for dx
-/// except the first layer), Adam (about 12 per parameter, counting sqrt and divide as one).
-fn step_flops(shape: &MlpShape) -> usize {
-    let widths = shape.widths();
-    let macs = shape.forward_macs();
-    let first = widths[0] * widths[1];
-    2 * macs + 2 * macs + 2 * (macs - first) + 12 * shape.num_params()
-}
-
 fn bench(c: &mut Criterion) {
     // As the learner runs (see `feedfreq_nn::subnormal`); FEEDFREQ_KEEP_SUBNORMALS=1 measures
     // without it.
@@ -42,8 +33,8 @@ fn bench(c: &mut Criterion) {
         eprintln!(
             "{name}: {shape}, {} params, forward {} FLOPs, step {} FLOPs",
             shape.num_params(),
-            2 * shape.forward_macs(),
-            step_flops(&shape)
+            shape.forward_flops(),
+            shape.train_step_flops()
         );
         for kernel in [Kernel::Columns, Kernel::Faer] {
             let mut rng = ChaCha8Rng::seed_from_u64(1);

@@ -7,10 +7,13 @@
 //! p ← p − (lr / (1 − β₁ᵗ)) · m / (√v / √(1 − β₂ᵗ) + ε)
 //! ```
 //!
-//! in this order of operations (PyTorch's single-tensor implementation), with the two bias
-//! corrections computed in f64 and the elementwise work in f32.
+//! in PyTorch's order of operations (its single-tensor implementation), with the two bias
+//! corrections computed in f64 and the elementwise work in f32, except that `√v / √(1 − β₂ᵗ)`
+//! is computed as `√v · (1/√(1 − β₂ᵗ))`: one vector division fewer per parameter, the slowest
+//! operation of the step (`docs/PERFORMANCE.md`), for a difference of at most one rounding.
 
 use crate::mlp::Mlp;
+use crate::simd::multiversion;
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -70,20 +73,25 @@ impl Adam {
         let bias1 = 1.0 - self.beta1.powi(t);
         let bias2 = 1.0 - self.beta2.powi(t);
         let step_size = (self.lr / bias1) as f32;
-        let bias2_sqrt = bias2.sqrt() as f32;
+        let inv_bias2_sqrt = (1.0 / bias2.sqrt()) as f32;
         // 1 − β is formed in f64 before the cast, as PyTorch passes it as a Python float: in f32,
         // 1 − 0.999f32 would be off by 1.3e-5 relative.
         let (b1, b2, eps) = (self.beta1 as f32, self.beta2 as f32, self.eps as f32);
         let (c1, c2) = ((1.0 - self.beta1) as f32, (1.0 - self.beta2) as f32);
-        for (((p, &g), m), v) in params
-            .iter_mut()
-            .zip(grads)
-            .zip(&mut self.m)
-            .zip(&mut self.v)
-        {
+        let coefficients = [b1, c1, b2, c2, inv_bias2_sqrt, eps, step_size];
+        update(params, grads, &mut self.m, &mut self.v, &coefficients);
+    }
+}
+
+multiversion! {
+    /// The elementwise Adam update;
+    /// `k = [β₁, 1 − β₁, β₂, 1 − β₂, 1/√(1 − β₂ᵗ), ε, lr / (1 − β₁ᵗ)]`.
+    fn update(params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32], k: &[f32; 7]) {
+        let [b1, c1, b2, c2, inv_bias2_sqrt, eps, step_size] = *k;
+        for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(m).zip(v) {
             *m = b1 * *m + c1 * g;
             *v = b2 * *v + c2 * g * g;
-            let denom = v.sqrt() / bias2_sqrt + eps;
+            let denom = v.sqrt() * inv_bias2_sqrt + eps;
             *p -= step_size * (*m / denom);
         }
     }
@@ -114,6 +122,31 @@ mod tests {
             assert!((f64::from(p[0]) - w).abs() < 3e-7, "{} vs {w}", p[0]);
         }
         assert_eq!(adam.t, 3);
+    }
+
+    #[test]
+    fn every_vector_width_gives_the_same_bits() {
+        let n = 1003;
+        let grads: Vec<f32> = (0..n)
+            .map(|i| ((i * 37 % 101) as f32 - 50.0) * 1e-3)
+            .collect();
+        let k = [0.9f32, 0.1, 0.999, 0.001, 22.4, 1e-8, 0.52];
+        let mut reference = None;
+        for isa in crate::simd::available() {
+            let mut p: Vec<f32> = (0..n).map(|i| (i as f32).sin()).collect();
+            let mut m: Vec<f32> = (0..n).map(|i| (i as f32).cos() * 1e-2).collect();
+            let mut v: Vec<f32> = (0..n)
+                .map(|i| (i as f32 * 0.1).sin().abs() * 1e-4)
+                .collect();
+            for _ in 0..3 {
+                update::on(isa, &mut p, &grads, &mut m, &mut v, &k);
+            }
+            let bits: Vec<u32> = p.iter().chain(&m).chain(&v).map(|x| x.to_bits()).collect();
+            match &reference {
+                None => reference = Some(bits),
+                Some(r) => assert_eq!(&bits, r, "{isa:?}"),
+            }
+        }
     }
 
     #[test]

@@ -6,11 +6,13 @@
 //!
 //! Two implementations with identical contracts: [`Kernel::Faer`] calls
 //! `faer::linalg::matmul::matmul` (sequential), [`Kernel::Columns`] is a plain loop over
-//! contiguous columns that the compiler vectorises for the baseline target. Measured with
-//! `cargo bench -p feedfreq-nn` (`docs/PERFORMANCE.md`), faer is as fast or faster for the actor
-//! shapes and within 10 % for the tiny critics, so networks default to `Faer`; both are tested
-//! to agree. All buffers are preallocated by the caller; nothing here allocates.
+//! contiguous columns, compiled for SSE2, AVX2 and AVX-512 and chosen at run time
+//! ([`crate::simd`]); its versions give bit-identical results, so a run is reproducible on any
+//! x86-64 machine. Networks default to `Columns`, the faster at these sizes
+//! (`docs/PERFORMANCE.md`); the two kernels agree to rounding (tested). All buffers are
+//! preallocated by the caller; nothing here allocates.
 
+use crate::simd::multiversion;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, ColMut, ColRef, MatMut, MatRef, Par};
 use serde::{Deserialize, Serialize};
@@ -18,10 +20,10 @@ use serde::{Deserialize, Serialize};
 /// Which implementation of the layer products a network uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Kernel {
-    /// faer's matmul, `Par::Seq` (the default).
-    #[default]
+    /// faer's matmul, `Par::Seq`.
     Faer,
-    /// Column loops.
+    /// Runtime-dispatched column loops (the default).
+    #[default]
     Columns,
 }
 
@@ -44,11 +46,30 @@ pub fn forward(kernel: Kernel, w: &[f32], b: &[f32], x: &[f32], y: &mut [f32]) {
             1.0,
             Par::Seq,
         ),
-        Kernel::Columns => {
-            for (col, &xj) in w.chunks_exact(n_out).zip(x) {
-                for (yi, &wij) in y.iter_mut().zip(col) {
-                    *yi += wij * xj;
-                }
+        Kernel::Columns => forward_columns(w, x, y),
+    }
+}
+
+multiversion! {
+    /// `y += W x`, adding the columns of `W` in order. Four columns are added per pass over
+    /// `y` so that `y` stays in registers; each `y_i` still receives its terms one by one in
+    /// column order, so the result is the same bits as a column-at-a-time loop.
+    fn forward_columns(w: &[f32], x: &[f32], y: &mut [f32]) {
+        let n_out = y.len();
+        let mut cols = w.chunks_exact(4 * n_out);
+        let mut xs = x.chunks_exact(4);
+        for (block, xb) in (&mut cols).zip(&mut xs) {
+            let (c0, rest) = block.split_at(n_out);
+            let (c1, rest) = rest.split_at(n_out);
+            let (c2, c3) = rest.split_at(n_out);
+            let (x0, x1, x2, x3) = (xb[0], xb[1], xb[2], xb[3]);
+            for ((((yi, &a), &b), &c), &d) in y.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
+                *yi = *yi + a * x0 + b * x1 + c * x2 + d * x3;
+            }
+        }
+        for (col, &xj) in cols.remainder().chunks_exact(n_out).zip(xs.remainder()) {
+            for (yi, &wij) in y.iter_mut().zip(col) {
+                *yi += wij * xj;
             }
         }
     }
@@ -68,10 +89,15 @@ pub fn backward(kernel: Kernel, w: &[f32], dy: &[f32], dx: &mut [f32]) {
             1.0,
             Par::Seq,
         ),
-        Kernel::Columns => {
-            for (dxj, col) in dx.iter_mut().zip(w.chunks_exact(n_out)) {
-                *dxj = dot(col, dy);
-            }
+        Kernel::Columns => backward_columns(w, dy, dx),
+    }
+}
+
+multiversion! {
+    /// `dx_j = W[:, j] · dy`.
+    fn backward_columns(w: &[f32], dy: &[f32], dx: &mut [f32]) {
+        for (dxj, col) in dx.iter_mut().zip(w.chunks_exact(dy.len())) {
+            *dxj = dot(col, dy);
         }
     }
 }
@@ -93,18 +119,23 @@ pub fn accumulate_gradient(kernel: Kernel, dw: &mut [f32], db: &mut [f32], dy: &
             1.0,
             Par::Seq,
         ),
-        Kernel::Columns => {
-            for (col, &xj) in dw.chunks_exact_mut(n_out).zip(x) {
-                for (g, &d) in col.iter_mut().zip(dy) {
-                    *g += d * xj;
-                }
+        Kernel::Columns => gradient_columns(dw, dy, x),
+    }
+}
+
+multiversion! {
+    /// `dW[:, j] += x_j dy`.
+    fn gradient_columns(dw: &mut [f32], dy: &[f32], x: &[f32]) {
+        for (col, &xj) in dw.chunks_exact_mut(dy.len()).zip(x) {
+            for (g, &d) in col.iter_mut().zip(dy) {
+                *g += d * xj;
             }
         }
     }
 }
 
 /// Dot product with [`LANES`] partial sums (a fixed order, so results are reproducible).
-#[inline]
+#[inline(always)]
 fn dot(a: &[f32], b: &[f32]) -> f32 {
     let mut acc = [0.0f32; LANES];
     let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
@@ -159,6 +190,21 @@ mod tests {
                         "{n_out}x{n_in}: {p} vs {q}"
                     );
                 }
+            }
+            // Every vector width of the column kernels gives the same bits.
+            for isa in crate::simd::available() {
+                let mut y = b.clone();
+                forward_columns::on(isa, &w, &x, &mut y);
+                let mut dx = vec![0.0; n_in];
+                backward_columns::on(isa, &w, &dy, &mut dx);
+                let mut dw = data(n_out * n_in, 5);
+                gradient_columns::on(isa, &mut dw, &dy, &x);
+                let bits = |v: &[f32]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&y), bits(&outs[1][0]), "{isa:?} forward");
+                assert_eq!(bits(&dx), bits(&outs[1][1]), "{isa:?} backward");
+                let mut dw_ref = data(n_out * n_in, 5);
+                gradient_columns::on(crate::simd::Isa::Scalar, &mut dw_ref, &dy, &x);
+                assert_eq!(bits(&dw), bits(&dw_ref), "{isa:?} gradient");
             }
             // And both against a naive definition of the forward product.
             for i in 0..n_out {

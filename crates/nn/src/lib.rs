@@ -33,7 +33,9 @@ pub mod adam;
 pub mod checkpoint;
 pub mod kernel;
 pub mod mlp;
+pub mod peak;
 pub mod scaling;
+pub mod simd;
 pub mod subnormal;
 
 pub use activation::Activation;

@@ -60,6 +60,21 @@ impl MlpShape {
         self.widths().windows(2).map(|p| p[0] * p[1]).sum()
     }
 
+    /// FLOPs of one forward pass (a multiply-add counts 2).
+    pub fn forward_flops(&self) -> usize {
+        2 * self.forward_macs()
+    }
+
+    /// FLOPs of one training step: forward, MSE backward (2 per multiply-add for the weight
+    /// gradients, 2 for the input gradients of every layer but the first) and Adam (13 per
+    /// parameter: 3 for m, 4 for v, sqrt + divide + add for the denominator, 3 for the update).
+    pub fn train_step_flops(&self) -> usize {
+        let widths = self.widths();
+        let macs = self.forward_macs();
+        let first = widths[0] * widths[1];
+        2 * macs + 2 * macs + 2 * (macs - first) + 13 * self.num_params()
+    }
+
     /// Checks that every width is positive and the hidden layers number 1 to 3.
     pub fn validate(&self) -> Result<(), NnError> {
         if !(1..=3).contains(&self.hidden.len()) {
@@ -109,6 +124,8 @@ pub struct Mlp {
     /// Two gradient buffers of the widest layer, used alternately by backward.
     delta: [Vec<f32>; 2],
     kernel: Kernel,
+    /// The workspace holds the forward pass of its stored input under the current parameters.
+    forward_valid: bool,
 }
 
 impl Mlp {
@@ -162,6 +179,7 @@ impl Mlp {
             work: vec![0.0; work],
             delta: [vec![0.0; widest], vec![0.0; widest]],
             kernel: Kernel::default(),
+            forward_valid: false,
             shape,
         })
     }
@@ -176,6 +194,7 @@ impl Mlp {
         &self.params
     }
     pub fn params_mut(&mut self) -> &mut [f32] {
+        self.forward_valid = false;
         &mut self.params
     }
     pub fn grads(&self) -> &[f32] {
@@ -183,6 +202,7 @@ impl Mlp {
     }
     /// Parameters and gradients together, for an optimiser.
     pub fn params_and_grads(&mut self) -> (&mut [f32], &[f32]) {
+        self.forward_valid = false;
         (&mut self.params, &self.grads)
     }
     /// Number of dense layers (hidden layers + 1).
@@ -228,7 +248,17 @@ impl Mlp {
                 }
             }
         }
+        self.forward_valid = true;
         self.output()
+    }
+
+    /// [`Mlp::forward`], skipped when the workspace already holds the forward pass of exactly `x`
+    /// under the current parameters (the result is the same bits either way).
+    pub fn forward_cached(&mut self, x: &[f32]) -> &[f32] {
+        if self.forward_valid && self.work[..x.len()] == *x {
+            return self.output();
+        }
+        self.forward(x)
     }
 
     /// Outputs of the last forward pass.
@@ -379,6 +409,24 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn cached_forward_recomputes_after_a_parameter_change() {
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let mut mlp = Mlp::new(MlpShape::new(2, &[5], 2, Activation::Relu), &mut rng).unwrap();
+        let mut adam = crate::Adam::for_mlp(0.1, &mlp);
+        let y0 = mlp.forward(&[0.3, -0.4]).to_vec();
+        assert_eq!(mlp.forward_cached(&[0.3, -0.4]), &y0[..]);
+        let other = mlp.forward_cached(&[0.5, 0.5]).to_vec();
+        assert_ne!(other, y0);
+        mlp.forward(&[0.3, -0.4]);
+        mlp.backward_mse(&[1.0, 1.0]);
+        adam.step(&mut mlp);
+        let y1 = mlp.forward_cached(&[0.3, -0.4]).to_vec();
+        assert_ne!(y1, y0, "parameters changed: recomputed");
+        let mut fresh = mlp.clone();
+        assert_eq!(fresh.forward(&[0.3, -0.4]), &y1[..]);
     }
 
     #[test]
