@@ -90,6 +90,14 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
             )
         });
     }
+    // Longest runs first, one run per task: the last runs to finish are the short ones, so no
+    // core idles while a long run finishes alone (the order does not change any result).
+    let mut pending = pending;
+    let cost = |k: &RunKey| {
+        let c = Condition::by_name(&k.condition).expect("checked");
+        datasets[&k.condition].train.len() * c.steps_max()
+    };
+    pending.sort_by_key(|k| std::cmp::Reverse(cost(k)));
     let episodes: u64 = pending
         .iter()
         .map(|k| u64::from(spec.epochs) * datasets[&k.condition].train.len() as u64)
@@ -105,6 +113,7 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
     let results: Vec<(RunKey, Result<(), String>)> = pool.install(|| {
         pending
             .par_iter()
+            .with_max_len(1)
             .map(|key| {
                 let outcome = execute(
                     spec,
@@ -144,15 +153,25 @@ fn execute(
         let mut run = Run::new(run_config(spec, key), data)?;
         let initial = run.evaluate(Split::Test)?;
         let mut epochs = Vec::with_capacity(spec.epochs as usize);
+        // Progress is published every 64 episodes and at each epoch's end, so the shared bar
+        // and counter are touched rarely (no contention between workers in the hot loop).
+        let (mut episodes, mut local_steps) = (0u64, 0u64);
         let mut observer = |event: Event<'_>| {
-            if let Event::Episode { steps: s } = event {
-                let total = steps.fetch_add(u64::from(s), Ordering::Relaxed) + u64::from(s);
-                bar.inc(1);
-                if bar.position().is_multiple_of(256) {
-                    let rate = total as f64 / start.elapsed().as_secs_f64().max(1e-9);
-                    bar.set_message(format!("{rate:.0} steps/s"));
+            match event {
+                Event::Episode { steps: s } => {
+                    episodes += 1;
+                    local_steps += u64::from(s);
+                    if episodes < 64 {
+                        return;
+                    }
                 }
+                Event::Epoch { .. } => {}
             }
+            let total = steps.fetch_add(local_steps, Ordering::Relaxed) + local_steps;
+            bar.inc(episodes);
+            (episodes, local_steps) = (0, 0);
+            let rate = total as f64 / start.elapsed().as_secs_f64().max(1e-9);
+            bar.set_message(format!("{rate:.0} steps/s"));
         };
         for _ in 0..spec.epochs {
             epochs.push(run.train_epoch(&mut observer)?);
