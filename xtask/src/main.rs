@@ -11,6 +11,7 @@ mod progress;
 mod reproduce;
 mod table1;
 mod train;
+mod tune;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -35,6 +36,8 @@ enum Command {
     Train(train::TrainArgs),
     /// Single-threaded training throughput (environment steps per second) at L = 0 and 0.5.
     Bench(bench::BenchArgs),
+    /// Hyperparameter search of the paper (Table 2) for one condition.
+    Tune(tune::TuneArgs),
     /// Rerun the CI regression spec (tests/regression.toml) and rewrite tests/golden/regression.csv.
     Bless,
 }
@@ -47,6 +50,7 @@ fn main() -> ExitCode {
         Command::Train(args) => train::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Bless => bless::run(),
+        Command::Tune(args) => tune::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -17,6 +17,7 @@ pub mod plot;
 pub mod runner;
 pub mod spec;
 pub mod store;
+pub mod tuning;
 
 /// Software version written into every result.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,122 @@
+//! `cargo xtask tune`: the paper's hyperparameter search for one condition.
+
+use crate::paths;
+use anyhow::{Context, Result, bail};
+use feedfreq_bench_harness::tuning::{self, Method, SearchConfig};
+use feedfreq_cacla::Hyperparams;
+use feedfreq_kinematics::Condition;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct TuneArgs {
+    #[arg(long)]
+    condition: String,
+    #[arg(long, default_value_t = 100)]
+    trials: usize,
+    /// Agents trained per trial (objective: their mean validation positioning error).
+    #[arg(long, default_value_t = 1)]
+    seeds_per_trial: u64,
+    /// Epochs per trial (default: the paper's, 10 for 2 DoF and 20 otherwise).
+    #[arg(long)]
+    epochs: Option<u32>,
+    #[arg(long, default_value = "tpe", value_parser = ["tpe", "random"])]
+    method: String,
+    /// Seed of the search (proposals); agents use seeds 1..=seeds-per-trial.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Proposals per round (the log depends on it, not on --jobs).
+    #[arg(long, default_value_t = 2)]
+    batch: usize,
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
+    /// Folder of the trial log and chosen set (default experiments/hyperparams).
+    #[arg(long, default_value = "experiments/hyperparams")]
+    out_dir: PathBuf,
+}
+
+pub fn run(args: &TuneArgs) -> Result<()> {
+    let condition = Condition::by_name(&args.condition)?;
+    if args.trials == 0 || args.batch == 0 || args.seeds_per_trial == 0 {
+        bail!("--trials, --batch and --seeds-per-trial must be at least 1");
+    }
+    let epochs = args
+        .epochs
+        .unwrap_or_else(|| tuning::paper_epochs(&condition));
+    let method = if args.method == "random" {
+        Method::Random
+    } else {
+        Method::Tpe
+    };
+    let dir = paths::resolve(&args.out_dir);
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let name = condition.name().to_owned();
+    let log = dir.join(format!("{name}-trials-{}.csv", args.method));
+    let cfg = SearchConfig {
+        condition,
+        method,
+        trials: args.trials,
+        seeds_per_trial: args.seeds_per_trial,
+        epochs,
+        seed: args.seed,
+        batch: args.batch,
+        jobs: args.jobs,
+        dataset_seed: 0,
+    };
+    eprintln!(
+        "{name}: {} search, {} trials of {epochs} epochs at L = 0, log {}",
+        args.method,
+        args.trials,
+        log.display()
+    );
+    let bar = crate::progress::bar(
+        args.trials as u64,
+        "{elapsed_precise} [{bar:40}] {pos}/{len} trials, {msg} (eta {eta})",
+    );
+    let trials = tuning::search(&cfg, &log, &mut |r| {
+        bar.set_position(r.done as u64);
+        if let Some((i, l)) = r.best {
+            bar.set_message(format!("best {l:.4} (trial {i})"));
+        }
+    })?;
+    bar.finish_and_clear();
+    let (best_trial, best_loss) = tuning::best(&trials).context("every trial failed")?;
+    let space = tuning::table2_space();
+    let mut hp = tuning::hyperparams_of(&space, &trials[best_trial].point);
+    hp.provenance = format!(
+        "cargo xtask tune: {} over Table 2, {} trials of {epochs} epochs at L = 0, search seed {}, batch {}; \
+         best trial {best_trial}, validation positioning error {best_loss} (mean of {} agents)",
+        args.method,
+        trials.len(),
+        args.seed,
+        args.batch,
+        args.seeds_per_trial
+    );
+    // Keep a known tuned set: write the search's choice beside it instead.
+    let main = dir.join(format!("{name}.toml"));
+    let known = Hyperparams::load(&main)
+        .map(|h| !h.provenance.starts_with("placeholder"))
+        .unwrap_or(false);
+    let out = if known {
+        dir.join(format!("{name}-search.toml"))
+    } else {
+        main
+    };
+    let header = format!(
+        "# {name}: chosen by `cargo xtask tune --condition {name} --trials {} --seed {} --batch {} --seeds-per-trial {}`\n\
+         # ({} search, {epochs} epochs per trial, L = 0); objective = validation positioning error at the\n\
+         # final epoch = {best_loss} (trial {best_trial}). Full trial log: {}.\n",
+        args.trials,
+        args.seed,
+        args.batch,
+        args.seeds_per_trial,
+        args.method,
+        log.file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    );
+    std::fs::write(&out, format!("{header}{}", hp.to_toml()))
+        .with_context(|| format!("writing {}", out.display()))?;
+    println!("best trial {best_trial}: validation positioning error {best_loss}");
+    eprintln!("wrote {} and {}", out.display(), log.display());
+    Ok(())
+}
