@@ -10,6 +10,7 @@ mod paths;
 mod progress;
 mod reproduce;
 mod table1;
+mod table2;
 mod train;
 mod tune;
 

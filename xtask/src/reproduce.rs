@@ -1,6 +1,6 @@
 //! `cargo xtask reproduce <target>`: regenerate a paper table or figure from its spec.
 
-use crate::{paths, table1};
+use crate::{paths, table1, table2};
 use anyhow::{Context, Result, bail};
 use feedfreq_bench_harness::analysis;
 use feedfreq_bench_harness::grid::Shard;
@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct ReproduceArgs {
-    /// `table1`, a spec name in experiments/ (`table3`, `fig-nao2`, ...), `all`, or a path to a
+    /// `table1`, `table2`, a spec name in experiments/ (`table3`, `fig-nao2`, ...), `all`, or a path to a
     /// spec file.
     target: String,
     /// `paper`: the spec as written; `quick`: the reduction its [quick] table declares.
@@ -61,7 +61,7 @@ fn spec_path(target: &str) -> Result<PathBuf> {
         .join(format!("{target}.toml"));
     if !p.exists() {
         bail!(
-            "unknown target `{target}`: allowed are table1, all, a spec file path, or one of: {}",
+            "unknown target `{target}`: allowed are table1, table2, all, a spec file path, or one of: {}",
             available_specs().join(", ")
         );
     }
@@ -72,8 +72,10 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let results = paths::resolve(&args.results);
     match args.target.as_str() {
         "table1" => table1::run(&results),
+        "table2" => table2::run(&results),
         "all" => {
             table1::run(&results)?;
+            table2::run(&results)?;
             for name in available_specs() {
                 let path = spec_path(&name)?;
                 run_spec(&path, args, &results)?;
