@@ -85,7 +85,7 @@ fn bad_command_lines_fail_cleanly() {
     for (args, want) in [
         (
             vec!["reproduce", "table9"],
-            "unknown target `table9`: allowed are table1, all",
+            "unknown target `table9`: allowed are table1, table2, all",
         ),
         (
             vec!["train", "--condition", "nao2", "--ask-likelihood", "1.5"],

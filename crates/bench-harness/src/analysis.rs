@@ -197,6 +197,15 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
             let mut md = String::from(
                 "| condition | L | untrained training-set failure rate | relative to L = 0 | p (vs L = 0) |\n|---|---|---|---|---|\n",
             );
+            // Marks from the learning experiments, if a table3 of the same scale exists beside.
+            let table3 = dir
+                .parent()
+                .and_then(|p| p.parent())
+                .map(|r| r.join("table3").join(spec.scale.name()).join("table3.csv"));
+            let marks = table3
+                .as_deref()
+                .and_then(|p| std::fs::read_to_string(p).ok());
+            let mut series = Vec::new();
             for cr in &runs {
                 let rates: Vec<Vec<f64>> = cr
                     .groups
@@ -204,6 +213,7 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
                     .map(|(_, rs)| rs.iter().map(|r| r.epochs[0].train_failure_rate).collect())
                     .collect();
                 let base = Summary::of(&rates[0])?;
+                let mut relative = Vec::new();
                 for ((label, _), r) in cr.groups.iter().zip(&rates) {
                     let s = Summary::of(r)?;
                     let p = rank_sum(r, &rates[0])?.p_value;
@@ -216,12 +226,60 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
                         s.mean / base.mean,
                         p
                     );
+                    relative.push(s.mean / base.mean);
                 }
+                let (best, detrimental) = marks.as_deref().map_or((None, Vec::new()), |m| {
+                    learning_marks(m, &cr.condition, &cr.groups)
+                });
+                series.push(plot::ComplexitySeries {
+                    condition: cr.condition.clone(),
+                    relative,
+                    best,
+                    detrimental,
+                });
             }
+            md.push_str(match &marks {
+                Some(_) => "\nFigure marks (from table3 of the same scale): filled circle = best L of the \"best\" row, red cross = L significantly detrimental at some threshold.\n",
+                None => "\nNo table3 results of the same scale beside these: the figure has no best/detrimental marks.\n",
+            });
             out.write(dir.join(format!("{}.md", spec.name)), &md)?;
+            let labels: Vec<String> = spec.schedules.iter().map(|s| s.label.clone()).collect();
+            let path = dir.join(format!("{}.svg", spec.name));
+            plot::complexity(&path, &labels, &series).map_err(AnalysisError::Plot)?;
+            out.files.push(path);
         }
     }
     Ok(out)
+}
+
+/// From a table3 CSV: the index (in `groups`) of the condition's best L (most negative
+/// significant effect of the "best" row; L = 0 if none) and of every L significantly detrimental
+/// at some threshold.
+fn learning_marks(
+    csv: &str,
+    condition: &str,
+    groups: &[(String, Vec<RunRecord>)],
+) -> (Option<usize>, Vec<usize>) {
+    let index = |l: &str| groups.iter().position(|(label, _)| label == l);
+    let mut best: Option<(f64, usize)> = None;
+    let mut detrimental = Vec::new();
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() < 8 || f[0] != condition {
+            continue;
+        }
+        let (Some(i), Ok(effect)) = (index(f[3]), f[4].parse::<f64>()) else {
+            continue;
+        };
+        let significant = f[6] != "ns";
+        if f[7] == "true" && !detrimental.contains(&i) {
+            detrimental.push(i);
+        }
+        if f[1] == "best" && significant && effect < best.map_or(0.0, |b| b.0) {
+            best = Some((effect, i));
+        }
+    }
+    (Some(best.map_or(0, |b| b.1)), detrimental)
 }
 
 /// (a) and (b) figures of one condition.

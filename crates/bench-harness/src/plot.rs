@@ -231,3 +231,86 @@ pub fn thresholded(
         .map_err(&e)?;
     root.present().map_err(&e)
 }
+
+/// One condition's line on the task-complexity figure.
+#[derive(Debug)]
+pub struct ComplexitySeries {
+    pub condition: String,
+    /// Failure rate relative to L = 0, per L.
+    pub relative: Vec<f64>,
+    /// Index of the condition's best L in the learning experiments (filled circle).
+    pub best: Option<usize>,
+    /// Indices of its significantly detrimental L (red crosses).
+    pub detrimental: Vec<usize>,
+}
+
+/// Relative task complexity against L, one line per condition.
+pub fn complexity(path: &Path, labels: &[String], series: &[ComplexitySeries]) -> PlotResult {
+    let e = err(path);
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let n = labels.len();
+    let top = series
+        .iter()
+        .flat_map(|s| s.relative.iter().copied())
+        .fold(1.0f64, f64::max);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Relative task complexity (untrained agents, no updates)",
+            ("sans-serif", 22),
+        )
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-0.5f64..n as f64 - 0.5, 0.0f64..top * 1.1)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc("ask likelihood L")
+        .y_desc("training-set failure rate relative to L = 0")
+        .x_labels(n)
+        .x_label_formatter(&|x| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() {
+                labels[i as usize].clone()
+            } else {
+                String::new()
+            }
+        })
+        .draw()
+        .map_err(&e)?;
+    for (j, s) in series.iter().enumerate() {
+        let c = Palette99::pick(j).to_rgba();
+        let pts: Vec<(f64, f64)> = s
+            .relative
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| (i as f64, v))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+            .map_err(&e)?
+            .label(s.condition.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        if let Some(b) = s.best {
+            chart
+                .draw_series(std::iter::once(Circle::new(pts[b], 7, c.filled())))
+                .map_err(&e)?;
+        }
+        chart
+            .draw_series(
+                s.detrimental
+                    .iter()
+                    .map(|&d| Cross::new(pts[d], 7, RED.stroke_width(3))),
+            )
+            .map_err(&e)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerLeft)
+        .draw()
+        .map_err(&e)?;
+    root.present().map_err(&e)
+}
