@@ -1,7 +1,7 @@
 //! Where the project's files are: relative paths are resolved against the workspace root, so
 //! commands behave the same from any directory.
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 use feedfreq_cacla::Hyperparams;
 use std::path::{Path, PathBuf};
 
@@ -22,23 +22,16 @@ pub fn resolve(path: &Path) -> PathBuf {
     }
 }
 
-/// The default hyperparameter file of a condition: `experiments/hyperparams/<base>.toml`, where
-/// `<base>` is the paper condition the name starts with (`nao4-alt` and `nao4-right` use `nao4`).
-pub fn default_hyperparams(condition: &str) -> Result<PathBuf> {
-    const BASES: [&str; 5] = ["nao2", "nao4", "kuka2", "kuka4", "kuka7"];
-    match BASES.iter().find(|b| condition.starts_with(*b)) {
-        Some(base) => Ok(root()
-            .join("experiments/hyperparams")
-            .join(format!("{base}.toml"))),
-        None => bail!("no default hyperparameters for condition `{condition}`"),
-    }
+/// The default hyperparameter file of a condition (`experiments/hyperparams/<base>.toml`).
+pub fn default_hyperparams(condition: &str) -> PathBuf {
+    feedfreq_bench_harness::spec::default_hyperparams_path(&root(), condition)
 }
 
 /// Loads `explicit` or the condition's default hyperparameter file.
 pub fn load_hyperparams(condition: &str, explicit: Option<&Path>) -> Result<Hyperparams> {
     let path = match explicit {
         Some(p) => resolve(p),
-        None => default_hyperparams(condition)?,
+        None => default_hyperparams(condition),
     };
     Ok(Hyperparams::load(&path)?)
 }

@@ -3,7 +3,6 @@
 
 use crate::paths;
 use anyhow::{Context, Result};
-use feedfreq_bench_harness::spec::default_hyperparams_path;
 use feedfreq_bench_harness::store::write_atomic;
 use feedfreq_bench_harness::tuning::table2_space;
 use feedfreq_cacla::Hyperparams;
@@ -33,9 +32,8 @@ pub fn run(results: &Path) -> Result<()> {
         let _ = writeln!(s, "| {} | {range}{cond} |", p.name);
     }
     s.push_str("\n# Values used per condition\n\n| condition | actor lr | critic lr | exploration | discount | zeta | var0 | actor | critic | source |\n|---|---|---|---|---|---|---|---|---|---|\n");
-    let root = paths::root();
     for c in ["nao2", "nao4", "kuka2", "kuka4", "kuka7"] {
-        let path = default_hyperparams_path(&root, c);
+        let path = paths::default_hyperparams(c);
         let h = Hyperparams::load(&path)?;
         let net =
             |n: &feedfreq_cacla::NetworkSpec| format!("{:?} {}", n.hidden, n.activation.name());

@@ -27,6 +27,16 @@ pub struct ThresholdSeries {
 
 type PlotResult = Result<(), String>;
 
+/// Label of a categorical x axis at integer positions 0, 1, …; nothing between them.
+fn category_label(labels: &[String], x: f64) -> String {
+    let i = x.round();
+    if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() {
+        labels[i as usize].clone()
+    } else {
+        String::new()
+    }
+}
+
 fn err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> String + '_ {
     move |e| format!("{}: {e}", path.display())
 }
@@ -165,14 +175,7 @@ pub fn thresholded(
         .x_desc("ask likelihood L")
         .y_desc("best failure rate up to the threshold's step count (%)")
         .x_labels(n)
-        .x_label_formatter(&|x| {
-            let i = x.round();
-            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() {
-                labels[i as usize].clone()
-            } else {
-                String::new()
-            }
-        })
+        .x_label_formatter(&|x| category_label(labels, *x))
         .draw()
         .map_err(&e)?;
     let k = series.len();
@@ -269,14 +272,7 @@ pub fn complexity(path: &Path, labels: &[String], series: &[ComplexitySeries]) -
         .x_desc("ask likelihood L")
         .y_desc("training-set failure rate relative to L = 0")
         .x_labels(n)
-        .x_label_formatter(&|x| {
-            let i = x.round();
-            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() {
-                labels[i as usize].clone()
-            } else {
-                String::new()
-            }
-        })
+        .x_label_formatter(&|x| category_label(labels, *x))
         .draw()
         .map_err(&e)?;
     for (j, s) in series.iter().enumerate() {
