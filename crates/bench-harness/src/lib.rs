@@ -5,7 +5,7 @@
 //! (optionally one [`grid::Shard`]); [`runner::run_grid`] trains the pending ones on a rayon pool
 //! and saves each through [`store::Store`] (atomic writes, spec hash, resume); then
 //! [`analysis::analyse`] turns the stored curves into the spec's outputs with `feedfreq-stats`
-//! and [`plot`].
+//! and [`plot`]. [`tuning`] runs the paper's hyperparameter search (Table 2) on the same learner.
 //!
 //! Invariants: a run's file depends only on the spec, its key and the build (never on the
 //! thread count or on other runs); a store never mixes results of two spec hashes; finished
