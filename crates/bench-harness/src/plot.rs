@@ -94,6 +94,9 @@ pub fn evolution(
         .configure_mesh()
         .x_desc("cumulative environment steps")
         .y_desc("failure rate (test set)")
+        .x_labels(6)
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y}"))
         .draw()
         .map_err(&e)?;
     let n = series.len();
