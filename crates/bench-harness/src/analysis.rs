@@ -157,7 +157,7 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
         }
         Kind::Schedules => {
             let mut md = String::from(
-                "| condition | schedule | area under the mean failure-rate curve | final mean failure rate |\n|---|---|---|---|\n",
+                "| condition | schedule | area under the mean failure-rate curve up to the common step count | common step count | final mean failure rate | final mean steps |\n|---|---|---|---|---|---|\n",
             );
             for cr in &runs {
                 let groups = cr.curve_groups()?;
@@ -165,14 +165,20 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
                     .iter()
                     .map(|g| MeanCurve::of(&g.curves))
                     .collect::<Result<_, _>>()?;
+                // Schedules take different numbers of steps: compare areas over the range all cover.
+                let common = means
+                    .iter()
+                    .filter_map(|m| m.steps.last().copied())
+                    .fold(f64::INFINITY, f64::min);
                 for (g, m) in groups.iter().zip(&means) {
                     let _ = writeln!(
                         md,
-                        "| {} | {} | {:.1} | {:.4} |",
+                        "| {} | {} | {:.1} | {common:.0} | {:.4} | {:.0} |",
                         cr.condition,
                         g.label,
-                        m.area(),
-                        m.mean.last().copied().unwrap_or(f64::NAN)
+                        m.area_up_to(common),
+                        m.mean.last().copied().unwrap_or(f64::NAN),
+                        m.steps.last().copied().unwrap_or(f64::NAN)
                     );
                 }
                 let series: Vec<CurveSeries> = groups
@@ -189,7 +195,7 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
                 out.files.push(path);
             }
             md.push_str(
-                "\nArea: trapezoid rule over cumulative steps (linear axis); lower is better.\n",
+                "\nArea: trapezoid rule over cumulative steps (linear axis) from the first evaluation up to the smallest final step count of the schedules; lower is better.\n",
             );
             out.write(dir.join(format!("{}.md", spec.name)), &md)?;
         }

@@ -128,6 +128,28 @@ impl MeanCurve {
     pub fn area(&self) -> f64 {
         area_under_curve(&self.steps, &self.mean)
     }
+
+    /// Area under the mean curve from its first point up to `max_steps` (linear interpolation at
+    /// the cut), so that schedules whose runs took different numbers of steps are compared over
+    /// the same range.
+    pub fn area_up_to(&self, max_steps: f64) -> f64 {
+        let mut xs = Vec::new();
+        let mut ys = Vec::new();
+        for (i, (&x, &y)) in self.steps.iter().zip(&self.mean).enumerate() {
+            if x <= max_steps {
+                xs.push(x);
+                ys.push(y);
+            } else {
+                if i > 0 {
+                    let (x0, y0) = (self.steps[i - 1], self.mean[i - 1]);
+                    xs.push(max_steps);
+                    ys.push(y0 + (y - y0) * (max_steps - x0) / (x - x0));
+                }
+                break;
+            }
+        }
+        area_under_curve(&xs, &ys)
+    }
 }
 
 /// Trapezoid-rule area under `y` over `x`.
@@ -172,8 +194,15 @@ mod tests {
 
     #[test]
     fn area_by_trapezoids() {
-        // A triangle from (0, 1) to (10, 0) has area 5.
+        // A triangle from (0, 1) to (10, 0) has area 5; cut at 5 it has area 0.75 · 5 = 3.75.
         assert_eq!(area_under_curve(&[0.0, 5.0, 10.0], &[1.0, 0.5, 0.0]), 5.0);
+        let m = MeanCurve {
+            steps: vec![0.0, 10.0],
+            mean: vec![1.0, 0.0],
+            sem: vec![0.0; 2],
+        };
+        assert_eq!(m.area_up_to(5.0), 3.75);
+        assert_eq!(m.area_up_to(20.0), 5.0);
     }
 
     #[test]
