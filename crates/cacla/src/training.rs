@@ -381,25 +381,13 @@ pub fn train(
 mod tests {
     use super::*;
 
-    pub(crate) fn nao4_hyperparams() -> Hyperparams {
-        Hyperparams::from_toml(
-            r#"
-            actor_learning_rate = 0.00027
-            critic_learning_rate = 0.003318
-            exploration_rate = 0.401488
-            discount = 0.977401
-            zeta = 0.027529
-            initial_variance = 2.039813
-            [actor]
-            hidden = [60, 75]
-            activation = "relu"
-            [critic]
-            hidden = [30]
-            activation = "softplus"
-            "#,
-            "test",
-        )
-        .unwrap()
+    /// The shipped NAO 4 DoF set (the default for the learning tests).
+    fn nao4_hyperparams() -> Hyperparams {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../experiments/hyperparams/nao4.toml"
+        );
+        Hyperparams::load(std::path::Path::new(path)).unwrap()
     }
 
     fn config(l: f64, seed: u64, epochs: u32) -> RunConfig {
