@@ -7,6 +7,22 @@ use std::time::{Duration, Instant};
 
 const SPEC: &str = "tests/regression.toml";
 
+/// `xtask reproduce` of the regression spec at quick scale with `jobs` threads into `results`.
+fn reproduce(jobs: &str, results: &std::path::Path) -> std::process::Command {
+    let mut cmd = xtask();
+    cmd.args([
+        "reproduce",
+        SPEC,
+        "--scale",
+        "quick",
+        "--jobs",
+        jobs,
+        "--results",
+    ])
+    .arg(results);
+    cmd
+}
+
 fn run_files(dir: &std::path::Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
     files(&dir.join("regression/quick"))
         .into_iter()
@@ -22,31 +38,9 @@ fn killed_grid_resumes_to_identical_files() {
     let scratch = Scratch::new("resume");
     let (a, b) = (scratch.path().join("a"), scratch.path().join("b"));
     // Uninterrupted, one thread.
-    run_ok(
-        xtask()
-            .args([
-                "reproduce",
-                SPEC,
-                "--scale",
-                "quick",
-                "--jobs",
-                "1",
-                "--results",
-            ])
-            .arg(&a),
-    );
+    run_ok(&mut reproduce("1", &a));
     // Two threads, killed once a few runs are saved, then resumed.
-    let mut child = xtask()
-        .args([
-            "reproduce",
-            SPEC,
-            "--scale",
-            "quick",
-            "--jobs",
-            "2",
-            "--results",
-        ])
-        .arg(&b)
+    let mut child = reproduce("2", &b)
         .stderr(std::process::Stdio::null())
         .stdout(std::process::Stdio::null())
         .spawn()
@@ -72,19 +66,7 @@ fn killed_grid_resumes_to_identical_files() {
         partial < 30,
         "killed too late to test resuming ({partial} of 30 runs)"
     );
-    let out = run_ok(
-        xtask()
-            .args([
-                "reproduce",
-                SPEC,
-                "--scale",
-                "quick",
-                "--jobs",
-                "2",
-                "--results",
-            ])
-            .arg(&b),
-    );
+    let out = run_ok(&mut reproduce("2", &b));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         stderr.contains(&format!("{partial} already finished")),

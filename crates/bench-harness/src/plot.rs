@@ -41,6 +41,19 @@ fn err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> String + '_ {
     move |e| format!("{}: {e}", path.display())
 }
 
+/// The legend box every figure uses.
+fn legend<'a: 'b, 'b, X: Ranged, Y: Ranged>(
+    chart: &mut ChartContext<'b, SVGBackend<'a>, Cartesian2d<X, Y>>,
+    position: SeriesLabelPosition,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+}
+
 /// Lowest failure rate shown on log axes; a zero failure rate is drawn at the axis bottom.
 const FLOOR: f64 = 1e-3;
 
@@ -139,13 +152,7 @@ pub fn evolution(
             )))
             .map_err(&e)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerLeft)
-        .draw()
-        .map_err(&e)?;
+    legend(&mut chart, SeriesLabelPosition::LowerLeft).map_err(&e)?;
     root.present().map_err(&e)
 }
 
@@ -229,12 +236,7 @@ pub fn thresholded(
             }
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(&e)?;
+    legend(&mut chart, SeriesLabelPosition::MiddleRight).map_err(&e)?;
     root.present().map_err(&e)
 }
 
@@ -304,12 +306,6 @@ pub fn complexity(path: &Path, labels: &[String], series: &[ComplexitySeries]) -
             )
             .map_err(&e)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerLeft)
-        .draw()
-        .map_err(&e)?;
+    legend(&mut chart, SeriesLabelPosition::LowerLeft).map_err(&e)?;
     root.present().map_err(&e)
 }
