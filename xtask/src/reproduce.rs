@@ -124,6 +124,7 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
             jobs: args.jobs,
             shard: args.shard,
             progress,
+            log_every: (!progress).then_some(std::time::Duration::from_secs(60)),
             reuse: !args.no_reuse,
         },
     )?;

@@ -1,5 +1,6 @@
-//! Executes a grid: pending runs in parallel on a rayon pool, one progress bar for the whole
-//! grid (ETA and environment steps per second), every finished run saved at once.
+//! Executes a grid: pending runs in parallel on `jobs` worker threads, one progress bar for the
+//! whole grid (ETA and environment steps per second) or, in a batch log, a line now and then;
+//! every finished run saved at once.
 //!
 //! Each run depends only on its spec entry, its seed and the condition's datasets (built once
 //! and shared read-only), so results are identical for any number of threads. A run another spec
@@ -12,11 +13,11 @@ use feedfreq_cacla::{Event, Hyperparams, Run, RunConfig, TrainError};
 use feedfreq_kinematics::{Condition, Datasets, Split};
 use feedfreq_teacher::Schedule;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::Instant;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
 #[derive(Clone, Copy, Debug)]
 pub struct GridOptions {
@@ -25,6 +26,9 @@ pub struct GridOptions {
     pub shard: Option<Shard>,
     /// Draw a progress bar on stderr.
     pub progress: bool,
+    /// Without a bar (a batch job's log, CI), print a line on stderr when a run finishes, at
+    /// most this often: runs done, steps per second and the time left.
+    pub log_every: Option<Duration>,
     /// Take runs another spec already saved under the same run hash (see [`crate::store`])
     /// instead of training them.
     pub reuse: bool,
@@ -50,8 +54,6 @@ pub struct GridReport {
 pub enum GridError {
     #[error(transparent)]
     Store(#[from] StoreError),
-    #[error("cannot build the thread pool: {0}")]
-    Pool(String),
 }
 
 /// The training configuration of one run.
@@ -144,8 +146,10 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
             )
         });
     }
-    // Longest runs first, one run per task: the last runs to finish are the short ones, so no
-    // core idles while a long run finishes alone (the order does not change any result).
+    // Longest runs first, handed out one at a time from a shared counter: the last runs to
+    // finish are the short ones, so no core idles while a long run finishes alone (the order
+    // changes no result). A counter rather than rayon's splitting, which would start a second
+    // worker in the middle of the list.
     let cost = |k: &RunKey| {
         let c = Condition::by_name(&k.condition).expect("checked");
         datasets[&k.condition].train.len() * c.steps_max()
@@ -159,28 +163,44 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
     bar.set_message(format!("{} runs", pending.len()));
     let steps = AtomicU64::new(0);
     let start = Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs)
-        .build()
-        .map_err(|e| GridError::Pool(e.to_string()))?;
-    let results: Vec<(RunKey, Result<(), String>)> = pool.install(|| {
-        pending
-            .par_iter()
-            .with_max_len(1)
-            .map(|(key, hash)| {
-                let outcome = execute(
-                    spec,
-                    store,
-                    (key, hash),
-                    &datasets[&key.condition],
-                    &bar,
-                    &steps,
-                    start,
-                );
-                (key.clone(), outcome)
-            })
-            .collect()
+    let log = options
+        .log_every
+        .filter(|_| bar.is_hidden())
+        .map(|every| RunLog::new(pending.len(), every, start));
+    let next = AtomicUsize::new(0);
+    let results = Mutex::new(Vec::with_capacity(pending.len()));
+    let workers = match options.jobs {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        n => n,
+    }
+    .min(pending.len());
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                while let Some((key, hash)) = pending.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    let outcome = execute(
+                        spec,
+                        store,
+                        (key, hash),
+                        &datasets[&key.condition],
+                        &bar,
+                        &steps,
+                        start,
+                    );
+                    if let Some(log) = &log {
+                        log.finished(key, outcome.is_ok(), steps.load(Ordering::Relaxed));
+                    }
+                    results
+                        .lock()
+                        .expect("a worker panicked")
+                        .push((key.clone(), outcome));
+                }
+            });
+        }
     });
+    let mut results = results.into_inner().expect("a worker panicked");
+    // In grid order, whatever order the workers finished in.
+    results.sort_by(|a, b| a.0.cmp(&b.0));
     bar.finish_and_clear();
     for (key, outcome) in results {
         match outcome {
@@ -241,6 +261,55 @@ fn execute(
         .save(&store.record(key.clone(), initial, epochs))
         .and_then(|()| store.share(key, run_hash))
         .map_err(|e| e.to_string())
+}
+
+/// The progress lines of a grid without a bar. Touched once per finished run, never in the
+/// learner's loop.
+struct RunLog {
+    total: usize,
+    every: Duration,
+    start: Instant,
+    /// (runs finished, when the last line was printed).
+    state: Mutex<(usize, Instant)>,
+}
+
+impl RunLog {
+    fn new(total: usize, every: Duration, start: Instant) -> RunLog {
+        RunLog {
+            total,
+            every,
+            start,
+            state: Mutex::new((0, start)),
+        }
+    }
+
+    fn finished(&self, key: &RunKey, ok: bool, steps: u64) {
+        let mut state = self.state.lock().expect("a worker panicked");
+        state.0 += 1;
+        let now = Instant::now();
+        let done = state.0;
+        if ok && done < self.total && now.duration_since(state.1) < self.every {
+            return;
+        }
+        state.1 = now;
+        let elapsed = now.duration_since(self.start).as_secs_f64();
+        // Runs are taken longest first, so this overestimates the time left.
+        let left = elapsed / done as f64 * (self.total - done) as f64;
+        eprintln!(
+            "[{}] {done}/{} runs trained (last: {key}{}), {:.0} steps/s, about {} left",
+            clock(elapsed),
+            self.total,
+            if ok { "" } else { ", failed" },
+            steps as f64 / elapsed.max(1e-9),
+            clock(left)
+        );
+    }
+}
+
+/// `h:mm:ss`.
+fn clock(seconds: f64) -> String {
+    let s = seconds.round() as u64;
+    format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
 }
 
 fn progress_bar(len: u64, visible: bool) -> ProgressBar {
