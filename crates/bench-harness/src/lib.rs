@@ -3,8 +3,8 @@
 //!
 //! Data flow: [`spec::Spec::load`] checks a spec at a scale; [`grid::expand`] lists its runs
 //! (optionally one [`grid::Shard`]); [`runner::run_grid`] trains the pending ones on worker
-//! threads, longest first,
-//! and saves each through [`store::Store`] (atomic writes, spec hash, resume); then
+//! threads, longest first, and saves each through [`store::Store`] (atomic writes, spec hash,
+//! resume); then
 //! [`analysis::analyse`] turns the stored curves into the spec's outputs with `feedfreq-stats`
 //! and [`plot`]. [`tuning`] runs the paper's hyperparameter search (Table 2) on the same learner.
 //!
