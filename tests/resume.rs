@@ -72,6 +72,12 @@ fn killed_grid_resumes_to_identical_files() {
         stderr.contains(&format!("{partial} already finished")),
         "{stderr}"
     );
+    // Without a terminal the grid reports progress as lines, the last when the grid is done.
+    let left = 30 - partial;
+    assert!(
+        stderr.contains(&format!("{left}/{left} runs trained (last: ")),
+        "{stderr}"
+    );
     // No temporary files left behind, and identical results.
     assert!(
         files(&b)

@@ -328,3 +328,16 @@ fn progress_bar(len: u64, visible: bool) -> ProgressBar {
     );
     bar
 }
+
+#[cfg(test)]
+mod tests {
+    use super::clock;
+
+    #[test]
+    fn clock_reads_hours_minutes_seconds() {
+        assert_eq!(clock(0.4), "0:00:00");
+        assert_eq!(clock(59.6), "0:01:00");
+        assert_eq!(clock(3_725.0), "1:02:05");
+        assert_eq!(clock(90_000.0), "25:00:00");
+    }
+}
