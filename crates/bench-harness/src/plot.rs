@@ -91,8 +91,8 @@ fn colour(i: usize, n: usize) -> RGBColor {
     RGBColor(lerp(30.0, 220.0), lerp(80.0, 40.0), lerp(200.0, 40.0))
 }
 
-/// (a) Failure-rate evolution, log-log; `markers` are threshold step counts (drawn as ticks at
-/// the top of the plot).
+/// (a) Failure-rate evolution, log-log; `markers` are threshold step counts (drawn as arrows
+/// down from the top of the plot, as in the paper's figures).
 pub fn evolution(
     path: &Path,
     title: &str,
@@ -164,6 +164,7 @@ pub fn evolution(
         if *x <= 0.0 {
             continue;
         }
+        // An arrow down from the top edge, its label beside the tip.
         chart
             .draw_series(std::iter::once(PathElement::new(
                 vec![(*x, 1.0), (*x, 0.6)],
@@ -171,11 +172,11 @@ pub fn evolution(
             )))
             .map_err(&e)?;
         chart
-            .draw_series(std::iter::once(Text::new(
-                format!("{label}%"),
-                (*x, 0.55),
-                ("sans-serif", 13),
-            )))
+            .draw_series(std::iter::once(
+                EmptyElement::at((*x, 0.6))
+                    + Polygon::new(vec![(-5, -10), (5, -10), (0, 0)], BLACK.filled())
+                    + Text::new(format!("{label}%"), (7, -12), ("sans-serif", 13)),
+            ))
             .map_err(&e)?;
     }
     legend(&mut chart, SeriesLabelPosition::LowerLeft).map_err(&e)?;
