@@ -1,6 +1,8 @@
 //! `cargo xtask bench`: single-threaded training throughput in environment steps per second,
 //! at L = 0 and then L = 0.5 (the figure performance work is judged by), with the step's counted
-//! floating-point work against the core's measured peak.
+//! floating-point work against the core's measured peak. With `--grid`: the grid runner's
+//! throughput at one and two worker threads on a small committed grid, alternating, with the
+//! speed-up, the peak resident memory and whether both gave the same files.
 
 use crate::paths;
 use anyhow::Result;
@@ -8,6 +10,7 @@ use feedfreq_cacla::{Run, RunConfig};
 use feedfreq_kinematics::{Condition, Datasets};
 use feedfreq_nn::peak::peak_fma_flops;
 use feedfreq_teacher::Schedule;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
@@ -19,9 +22,20 @@ pub struct BenchArgs {
     steps: u64,
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Time the grid runner instead: this spec (default experiments/bench/grid.toml) at each
+    /// of --jobs-list, alternating, --repeats times.
+    #[arg(long, num_args = 0..=1, default_missing_value = "experiments/bench/grid.toml")]
+    grid: Option<PathBuf>,
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    jobs_list: Vec<usize>,
+    #[arg(long, default_value_t = 3)]
+    repeats: u32,
 }
 
 pub fn run(args: &BenchArgs) -> Result<()> {
+    if let Some(spec) = &args.grid {
+        return grid(&paths::resolve(spec), &args.jobs_list, args.repeats);
+    }
     let condition = Condition::by_name(&args.condition)?;
     let hyperparams = paths::load_hyperparams(condition.name(), None)?;
     let data = Datasets::generate(&condition, 0);
@@ -66,4 +80,120 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         println!("steps_per_s: {rate:.0}");
     }
     Ok(())
+}
+
+/// Times `spec`'s whole grid (fresh store each time, no shared runs) at every entry of `jobs`,
+/// alternating, `repeats` rounds; prints steps per second per execution and each entry's
+/// speed-up over the first by medians.
+fn grid(spec: &Path, jobs: &[usize], repeats: u32) -> Result<()> {
+    use feedfreq_bench_harness::runner::{GridOptions, run_grid};
+    use feedfreq_bench_harness::spec::{Scale, Spec};
+    use feedfreq_bench_harness::store::Store;
+    if repeats == 0 || jobs.is_empty() {
+        anyhow::bail!(
+            "bench --grid: --repeats must be at least 1 and --jobs-list name a thread count"
+        );
+    }
+    let spec = Spec::load(spec, Scale::Paper, &paths::root())?;
+    let scratch = std::env::temp_dir().join(format!("feedfreq-bench-grid-{}", std::process::id()));
+    let mut rates: Vec<Vec<f64>> = vec![Vec::new(); jobs.len()];
+    let mut reference: Option<Vec<(PathBuf, Vec<u8>)>> = None;
+    let mut identical = true;
+    for round in 0..repeats {
+        for (j, &n) in jobs.iter().enumerate() {
+            let dir = scratch.join(format!("{round}-{n}"));
+            let store = Store::open(&dir, &spec, true)?;
+            let report = run_grid(
+                &spec,
+                &store,
+                GridOptions {
+                    jobs: n,
+                    shard: None,
+                    progress: false,
+                    log_every: None,
+                    reuse: false,
+                },
+            )?;
+            if let Some((key, e)) = report.failed.first() {
+                anyhow::bail!("bench grid: run {key} failed: {e}");
+            }
+            let rate = report.steps as f64 / report.seconds;
+            eprintln!(
+                "--jobs {n}: {} runs, {} steps in {:.2} s, {rate:.0} steps/s",
+                report.completed, report.steps, report.seconds
+            );
+            println!("grid_steps_per_s jobs={n}: {rate:.0}");
+            rates[j].push(rate);
+            let files = run_files(store.dir())?;
+            match &reference {
+                None => reference = Some(files),
+                Some(r) => identical &= *r == files,
+            }
+            std::fs::remove_dir_all(&dir)?;
+        }
+    }
+    let _ = std::fs::remove_dir(&scratch);
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let k = v.len() / 2;
+        if v.len().is_multiple_of(2) {
+            (v[k - 1] + v[k]) / 2.0
+        } else {
+            v[k]
+        }
+    };
+    let base = median(&mut rates[0]);
+    for (j, &n) in jobs.iter().enumerate() {
+        let m = median(&mut rates[j]);
+        println!(
+            "--jobs {n}: median {m:.0} steps/s, {:.2}x --jobs {}",
+            m / base,
+            jobs[0]
+        );
+    }
+    println!(
+        "peak resident memory: {}; run files identical across executions: {}",
+        peak_rss().unwrap_or_else(|| "unknown".into()),
+        if identical { "yes" } else { "NO" }
+    );
+    if !identical {
+        anyhow::bail!("the grid's run files differ between thread counts");
+    }
+    Ok(())
+}
+
+/// The run files under `dir` (relative path, bytes), sorted.
+fn run_files(dir: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d)? {
+            let path = entry?.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path
+                .file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with("seed"))
+            {
+                let rel = path.strip_prefix(dir).expect("under dir").to_path_buf();
+                out.push((rel, std::fs::read(&path)?));
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// `VmHWM` of this process (Linux), e.g. "5.2 MB".
+fn peak_rss() -> Option<String> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kb: f64 = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))?
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    Some(format!("{:.1} MB", kb / 1000.0))
 }
