@@ -216,7 +216,16 @@ mod tests {
 
     #[test]
     fn faer_and_column_kernels_agree() {
-        for (n_out, n_in) in [(1, 1), (7, 10), (60, 7), (95, 100), (1, 60), (13, 9)] {
+        for (n_out, n_in) in [
+            (1, 1),
+            (7, 10),
+            (60, 7),
+            (95, 100),
+            (1, 60),
+            (13, 9),
+            (30, 95),
+            (7, 30),
+        ] {
             let w = data(n_out * n_in, 1);
             let b = data(n_out, 2);
             let x = data(n_in, 3);
