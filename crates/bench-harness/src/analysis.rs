@@ -6,7 +6,7 @@
 
 use crate::grid::expand;
 use crate::plot::{self, CurveSeries, ThresholdSeries};
-use crate::spec::{Kind, Output, Spec};
+use crate::spec::{Kind, Output, Spec, StepAxis};
 use crate::store::{RunRecord, Store, StoreError, write_atomic};
 use feedfreq_stats::{
     Curve, EffectTable, Group, MeanCurve, Outcome, StatsError, Summary, Threshold, rank_sum,
@@ -46,16 +46,21 @@ pub struct ConditionRuns {
 }
 
 impl ConditionRuns {
-    /// Learning curves as statistics groups.
-    pub fn curve_groups(&self) -> Result<Vec<Group>, StatsError> {
+    /// Learning curves as statistics groups, over the step axis `axis`.
+    pub fn curve_groups(&self, axis: StepAxis) -> Result<Vec<Group>, StatsError> {
         self.groups
             .iter()
             .map(|(label, records)| {
                 let curves = records
                     .iter()
                     .map(|r| {
+                        let mut corrected = 0;
+                        let steps = r.epochs.iter().map(|e| {
+                            corrected += e.mistakes;
+                            axis.steps(e.cumulative_steps, corrected) as f64
+                        });
                         Curve::new(
-                            r.epochs.iter().map(|e| e.cumulative_steps as f64).collect(),
+                            steps.collect(),
                             r.epochs.iter().map(|e| e.failure_rate).collect(),
                         )
                     })
@@ -152,7 +157,7 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
     let mut curves_csv =
         String::from("condition,schedule,epoch,mean_steps,mean_failure_rate,sem\n");
     for cr in &runs {
-        for (g, (label, _)) in cr.curve_groups()?.iter().zip(&cr.groups) {
+        for (g, (label, _)) in cr.curve_groups(spec.step_axis)?.iter().zip(&cr.groups) {
             let m = MeanCurve::of(&g.curves)?;
             for i in 0..m.steps.len() {
                 let _ = writeln!(
@@ -173,13 +178,21 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
         Kind::EffectTable | Kind::Curves => {
             let mut table = EffectTable::default();
             for cr in &runs {
-                let groups = cr.curve_groups()?;
+                let groups = cr.curve_groups(spec.step_axis)?;
                 table.add_condition(&cr.condition, &groups, 0, &spec.thresholds[&cr.condition])?;
                 if spec.kind == Kind::Curves {
                     figures(spec, cr, &groups, &dir, &mut out)?;
                 }
             }
-            out.write(dir.join(format!("{}.md", spec.name)), &table.to_markdown())?;
+            let mut md = table.to_markdown();
+            if spec.step_axis != StepAxis::Executed {
+                md = format!(
+                    "Step axis: {} (step_axis = \"{}\").\n\n{md}",
+                    spec.step_axis.title(),
+                    spec.step_axis.name()
+                );
+            }
+            out.write(dir.join(format!("{}.md", spec.name)), &md)?;
             out.write(dir.join(format!("{}.csv", spec.name)), &table.to_csv())?;
             out.write(dir.join(format!("{}.tex", spec.name)), &table.to_latex())?;
             out.table = Some(table);
@@ -189,7 +202,7 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
                 "| condition | schedule | area under the mean failure-rate curve up to the common step count | common step count | final mean failure rate | final mean steps |\n|---|---|---|---|---|---|\n",
             );
             for cr in &runs {
-                let groups = cr.curve_groups()?;
+                let groups = cr.curve_groups(spec.step_axis)?;
                 let means: Vec<MeanCurve> = groups
                     .iter()
                     .map(|g| MeanCurve::of(&g.curves))
@@ -221,7 +234,7 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
                 let title = format!("{}: schedules", cr.condition);
                 out.plot(
                     dir.join(format!("{}-{}.svg", spec.name, cr.condition)),
-                    |path| plot::evolution(path, &title, &series, &[]),
+                    |path| plot::evolution(path, &title, spec.step_axis.title(), &series, &[]),
                 )?;
             }
             md.push_str(
@@ -397,6 +410,7 @@ fn figures(
         plot::evolution(
             path,
             &format!("{}: failure-rate evolution", cr.condition),
+            spec.step_axis.title(),
             &series_a,
             &markers,
         )
@@ -443,5 +457,68 @@ nao2,40,100,0.5,-20.0,0.001,sig,false
         assert_eq!(learning_marks(csv, "kuka2", &groups, Some(20.0)).0, Some(1));
         // In the "best" row no L beats L = 0.
         assert_eq!(learning_marks(csv, "kuka2", &groups, None).0, Some(0));
+    }
+
+    /// A run whose epochs executed `steps` actions (cumulative) with `corrected` of each epoch's
+    /// undone.
+    fn record(steps: &[u64], corrected: &[u64]) -> RunRecord {
+        use feedfreq_cacla::{EpochMetrics, Evaluation};
+        let epochs = steps
+            .iter()
+            .zip(corrected)
+            .enumerate()
+            .map(|(i, (&s, &m))| EpochMetrics {
+                epoch: i as u32 + 1,
+                cumulative_steps: s,
+                failure_rate: 0.5 / (i + 1) as f64,
+                positioning_error: 1.0,
+                test_mean_episode_length: 10.0,
+                ask_likelihood: 0.5,
+                train_failure_rate: 0.5,
+                train_mean_episode_length: 10.0,
+                consultations: 2 * m,
+                mistakes: m,
+                undone_fraction: 0.0,
+                validation_failure_rate: None,
+                validation_positioning_error: None,
+            })
+            .collect();
+        RunRecord {
+            spec: "t".into(),
+            spec_hash: "h".into(),
+            version: "v".into(),
+            key: crate::grid::RunKey {
+                condition: "kuka2".into(),
+                schedule: "0.5".into(),
+                seed: 1,
+            },
+            initial: Evaluation {
+                failure_rate: 1.0,
+                positioning_error: 2.0,
+                mean_episode_length: 20.0,
+            },
+            epochs,
+        }
+    }
+
+    #[test]
+    fn the_step_axis_counts_corrections_as_asked() {
+        let runs = ConditionRuns {
+            condition: "kuka2".into(),
+            groups: vec![("0.5".into(), vec![record(&[100, 250, 300], &[10, 20, 0])])],
+        };
+        let steps = |axis| {
+            runs.curve_groups(axis).unwrap()[0].curves[0]
+                .steps()
+                .to_vec()
+        };
+        // Corrections so far: 10, 30, 30.
+        assert_eq!(steps(StepAxis::Executed), [100.0, 250.0, 300.0]);
+        assert_eq!(steps(StepAxis::Kept), [90.0, 220.0, 270.0]);
+        assert_eq!(steps(StepAxis::UndoAsStep), [110.0, 280.0, 330.0]);
+        let rates = runs.curve_groups(StepAxis::Kept).unwrap()[0].curves[0]
+            .failure_rate()
+            .to_vec();
+        assert_eq!(rates, [0.5, 0.25, 0.5 / 3.0]);
     }
 }

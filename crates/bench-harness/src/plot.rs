@@ -96,6 +96,7 @@ fn colour(i: usize, n: usize) -> RGBColor {
 pub fn evolution(
     path: &Path,
     title: &str,
+    x_title: &str,
     series: &[CurveSeries<'_>],
     markers: &[(String, f64)],
 ) -> PlotResult {
@@ -131,7 +132,7 @@ pub fn evolution(
         .map_err(&e)?;
     chart
         .configure_mesh()
-        .x_desc("cumulative environment steps")
+        .x_desc(x_title)
         .y_desc("failure rate (test set)")
         .x_labels(6)
         .x_label_formatter(&|x| format!("{x:.0}"))

@@ -1,8 +1,9 @@
 //! Experiment specs: one TOML file per paper artefact in `experiments/`.
 //!
 //! A spec names conditions, the L grid and/or named schedules, the number of seeds, epochs,
-//! thresholds per condition, the outputs to write, and a `[quick]` reduction. Unknown keys are
-//! errors; every error names the file, the key, the bad value and what is allowed.
+//! thresholds per condition, the outputs to write, what the step axis counts ([`StepAxis`]),
+//! and a `[quick]` reduction. Unknown keys are errors; every error names the file, the key, the
+//! bad value and what is allowed.
 //!
 //! Two kinds train nothing (Tables 1 and 2): they name conditions (and, for Table 2, the
 //! hyperparameter files) and outputs only; grid keys in them are errors.
@@ -74,6 +75,53 @@ impl Output {
     }
 }
 
+/// What the cumulative step axis of learning curves (and so of the thresholds) counts. The
+/// paper measures learning "with respect to the cumulative steps" (Methods, "Performance
+/// Metrics") without saying how an action the teacher corrected counts; the training loop counts
+/// every executed action (`feedfreq_cacla::training`), and each run stores its corrections per
+/// epoch, so the other readings are analysis only: the same runs, no retraining, not part of the
+/// spec hash. (Episodes still end at Steps_max executed actions in every reading.)
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StepAxis {
+    /// Every executed action, corrected or not (the default).
+    #[default]
+    Executed,
+    /// Only the actions the teacher let stand: a corrected action costs nothing.
+    Kept,
+    /// Every executed action plus one step per correction for moving back.
+    UndoAsStep,
+}
+
+impl StepAxis {
+    /// The axis value after `executed` actions of which `corrected` were undone.
+    pub fn steps(self, executed: u64, corrected: u64) -> u64 {
+        match self {
+            StepAxis::Executed => executed,
+            StepAxis::Kept => executed - corrected,
+            StepAxis::UndoAsStep => executed + corrected,
+        }
+    }
+
+    /// The value as written in a spec.
+    pub fn name(self) -> &'static str {
+        match self {
+            StepAxis::Executed => "executed",
+            StepAxis::Kept => "kept",
+            StepAxis::UndoAsStep => "undo-as-step",
+        }
+    }
+
+    /// The axis title of figures.
+    pub fn title(self) -> &'static str {
+        match self {
+            StepAxis::Executed => "cumulative environment steps",
+            StepAxis::Kept => "cumulative environment steps, corrected actions not counted",
+            StepAxis::UndoAsStep => "cumulative environment steps, each correction counted twice",
+        }
+    }
+}
+
 fn all_outputs() -> Vec<Output> {
     Output::ALL.to_vec()
 }
@@ -126,6 +174,9 @@ pub struct SpecFile {
     /// Formats to write (`markdown`, `csv`, `latex`, `svg`); all by default.
     #[serde(default = "all_outputs")]
     pub outputs: Vec<Output>,
+    /// What the step axis counts (`executed`, `kept`, `undo-as-step`; see [`StepAxis`]).
+    #[serde(default)]
+    pub step_axis: StepAxis,
     pub quick: Option<Reduction>,
 }
 
@@ -179,6 +230,9 @@ pub struct Spec {
     /// Formats to write; not part of the hash (results do not depend on it).
     #[serde(skip)]
     pub outputs: Vec<Output>,
+    /// Analysis only, like `outputs`: not part of the hash.
+    #[serde(skip)]
+    pub step_axis: StepAxis,
 }
 
 /// The grid part of a spec (empty for kinds that train nothing).
@@ -294,6 +348,13 @@ impl SpecFile {
         if let Some(w) = labels.windows(2).find(|w| w[0] == w[1]) {
             return Err(err(format!("schedule `{}` appears twice", w[0])));
         }
+        if self.kind == Kind::Complexity && self.step_axis != StepAxis::Executed {
+            return Err(err(format!(
+                "step_axis = \"{}\": kind complexity has no learning curves, so no step axis; \
+                 it applies to kinds effect-table, curves and schedules",
+                self.step_axis.name()
+            )));
+        }
         let needs_baseline = matches!(
             self.kind,
             Kind::EffectTable | Kind::Curves | Kind::Complexity
@@ -360,6 +421,7 @@ impl SpecFile {
             hyperparams,
             hyperparam_files,
             outputs: self.checked_outputs(file)?,
+            step_axis: self.step_axis,
         })
     }
 
@@ -376,6 +438,7 @@ impl SpecFile {
             ("schedules", !self.schedules.is_empty()),
             ("seeds", self.seeds != 0),
             ("thresholds", !self.thresholds.is_empty()),
+            ("step_axis", self.step_axis != StepAxis::Executed),
         ];
         if let Some((key, _)) = unused.iter().find(|(_, given)| *given) {
             return Err(SpecError {
@@ -601,6 +664,45 @@ mod tests {
     }
 
     #[test]
+    fn the_step_axis_is_analysis_only_and_checked() {
+        let executed = load(GOOD, Scale::Paper).unwrap();
+        assert_eq!(executed.step_axis, StepAxis::Executed);
+        let kept = load(
+            &GOOD.replace("epochs = 3", "epochs = 3\nstep_axis = \"kept\""),
+            Scale::Paper,
+        )
+        .unwrap();
+        assert_eq!(kept.step_axis, StepAxis::Kept);
+        // The same runs: the hash (and so every run hash) is unchanged.
+        assert_eq!(kept.hash(), executed.hash());
+        let e = load(
+            &GOOD.replace("epochs = 3", "epochs = 3\nstep_axis = \"all\""),
+            Scale::Paper,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("unknown variant `all`, expected one of `executed`, `kept`, `undo-as-step`"),
+            "{e}"
+        );
+        let e = load(
+            &GOOD
+                .replace("kind = \"effect-table\"", "kind = \"complexity\"")
+                .replace("epochs = 3", "epochs = 3\nstep_axis = \"undo-as-step\""),
+            Scale::Paper,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("step_axis = \"undo-as-step\": kind complexity has no learning curves"),
+            "{e}"
+        );
+        assert_eq!(StepAxis::Executed.steps(100, 30), 100);
+        assert_eq!(StepAxis::Kept.steps(100, 30), 70);
+        assert_eq!(StepAxis::UndoAsStep.steps(100, 30), 130);
+    }
+
+    #[test]
     fn table_kinds_take_conditions_and_refuse_grid_keys() {
         let table = r#"
             name = "t2"
@@ -637,8 +739,15 @@ mod tests {
 
     #[test]
     fn the_shipped_specs_load_at_both_scales() {
-        for entry in std::fs::read_dir(root().join("experiments")).unwrap() {
-            let path = entry.unwrap().path();
+        // experiments/ and its spec folders (not the hyperparameter files).
+        let mut paths = Vec::new();
+        for dir in ["", "bench", "step-axis"] {
+            for entry in std::fs::read_dir(root().join("experiments").join(dir)).unwrap() {
+                paths.push(entry.unwrap().path());
+            }
+        }
+        assert!(paths.len() > 15, "{paths:?}");
+        for path in paths {
             if path.extension().is_some_and(|e| e == "toml") {
                 for scale in [Scale::Paper, Scale::Quick] {
                     Spec::load(&path, scale, &root())
