@@ -180,7 +180,8 @@ mod tests {
         use rand_chacha::ChaCha8Rng;
         use rand_core::SeedableRng;
         for act in Activation::ALL {
-            for hidden in [&[9][..], &[12, 7], &[16, 5, 11]] {
+            // Column heights below, at and above 16 lanes, and the KUKA 7 DoF actor's.
+            for hidden in [&[9][..], &[12, 7], &[16, 5, 11], &[33, 16], &[100, 95, 30]] {
                 let shape = MlpShape::new(6, hidden, 3, act);
                 let mut rng = ChaCha8Rng::seed_from_u64(hidden.len() as u64);
                 let start = Mlp::new(shape, &mut rng).unwrap();
