@@ -69,10 +69,28 @@ pub fn run(args: &TuneArgs) -> Result<()> {
         args.trials as u64,
         "{elapsed_precise} [{bar:40}] {pos}/{len} trials, {msg} (eta {eta})",
     );
+    // Without a terminal (a batch job's log), a line per round at most once a minute.
+    let start = std::time::Instant::now();
+    let mut last_line = start;
     let trials = tuning::search(&cfg, &log, &mut |r| {
         bar.set_position(r.done as u64);
-        if let Some((i, l)) = r.best {
-            bar.set_message(format!("best {l:.4} (trial {i}), {} failed", r.failed));
+        let best = r.best.map_or_else(
+            || "no trial finished yet".to_owned(),
+            |(i, l)| format!("best {l:.4} (trial {i})"),
+        );
+        bar.set_message(format!("{best}, {} failed", r.failed));
+        let now = std::time::Instant::now();
+        if bar.is_hidden()
+            && (now.duration_since(last_line).as_secs() >= 60 || r.done >= args.trials)
+        {
+            last_line = now;
+            eprintln!(
+                "[{:.0} s] {}/{} trials, {best}, {} failed",
+                now.duration_since(start).as_secs_f64(),
+                r.done,
+                args.trials,
+                r.failed
+            );
         }
     })?;
     bar.finish_and_clear();

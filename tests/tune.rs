@@ -1,0 +1,46 @@
+//! `cargo xtask tune` end to end: a tiny search writes its trial log and chosen set, reports
+//! progress in a batch log, and a longer run of the same search resumes from the log.
+
+mod common;
+use common::{Scratch, run_ok, xtask};
+
+fn tune(out: &std::path::Path, trials: &str) -> std::process::Output {
+    run_ok(
+        xtask()
+            .args([
+                "tune",
+                "--condition",
+                "nao2",
+                "--trials",
+                trials,
+                "--epochs",
+                "1",
+                "--out-dir",
+            ])
+            .arg(out),
+    )
+}
+
+#[test]
+fn a_search_writes_its_set_and_resumes_from_its_log() {
+    let scratch = Scratch::new("tune");
+    let out = tune(scratch.path(), "3");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("3/3 trials, "), "{stderr}");
+    let log = scratch.path().join("nao2-trials-tpe.csv");
+    let first = std::fs::read_to_string(&log).unwrap();
+    assert_eq!(first.lines().count(), 1 + 3, "{first}");
+    let set = std::fs::read_to_string(scratch.path().join("nao2.toml")).unwrap();
+    assert!(
+        set.starts_with("# nao2: chosen by `cargo xtask tune")
+            && set.contains("3 trials of 1 epochs"),
+        "{set}"
+    );
+    // Five trials of the same search: the first three come from the log, unchanged.
+    let out = tune(scratch.path(), "5");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("5/5 trials, "), "{stderr}");
+    let resumed = std::fs::read_to_string(&log).unwrap();
+    assert_eq!(resumed.lines().count(), 1 + 5);
+    assert!(resumed.starts_with(&first), "{first}\n---\n{resumed}");
+}
