@@ -199,7 +199,7 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
         }
     });
     let mut results = results.into_inner().expect("a worker panicked");
-    // In grid order, whatever order the workers finished in.
+    // In key order, whatever order the workers finished in (failures are reported sorted).
     results.sort_by(|a, b| a.0.cmp(&b.0));
     bar.finish_and_clear();
     for (key, outcome) in results {
