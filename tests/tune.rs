@@ -1,5 +1,6 @@
 //! `cargo xtask tune` end to end: a tiny search writes its trial log and chosen set, reports
-//! progress in a batch log, and a longer run of the same search resumes from the log.
+//! progress in a batch log, scores any of its trials again, and a longer run of the same search
+//! resumes from the log.
 
 mod common;
 use common::{Scratch, run_ok, xtask};
@@ -35,6 +36,46 @@ fn a_search_writes_its_set_and_resumes_from_its_log() {
         set.starts_with("# nao2: chosen by `cargo xtask tune")
             && set.contains("3 trials of 1 epochs"),
         "{set}"
+    );
+    // Scoring a trial of the log repeats it: the same objective, to the last digit.
+    let row: Vec<&str> = first.lines().nth(1 + 2).unwrap().split(',').collect();
+    let out = run_ok(
+        xtask()
+            .args([
+                "tune",
+                "--condition",
+                "nao2",
+                "--epochs",
+                "1",
+                "--score-trial",
+                "2",
+            ])
+            .arg("--out-dir")
+            .arg(scratch.path()),
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let objective = row.last().unwrap();
+    assert!(
+        !objective.is_empty()
+            && stdout.contains(&format!("validation positioning error {objective}\n")),
+        "{objective} in: {stdout}"
+    );
+    let out = xtask()
+        .args([
+            "tune",
+            "--condition",
+            "nao2",
+            "--score-trial",
+            "7",
+            "--out-dir",
+        ])
+        .arg(scratch.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("holds trials 0 to 2"),
+        "{stderr}"
     );
     // Five trials of the same search: the first three come from the log, unchanged.
     let out = tune(scratch.path(), "5");

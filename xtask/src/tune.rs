@@ -31,8 +31,12 @@ pub struct TuneArgs {
     jobs: usize,
     /// Do not search: score this hyperparameter file with the search's objective (the same
     /// epochs, L = 0, agents 1..=seeds-per-trial) and print each agent's value and the mean.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "score_trial")]
     score: Option<PathBuf>,
+    /// Do not search: score trial N of this condition's trial log (in --out-dir) the same way;
+    /// with one agent this repeats the trial and says why it failed, if it did.
+    #[arg(long, value_name = "N")]
+    score_trial: Option<usize>,
     /// Folder of the trial log and chosen set (default experiments/hyperparams).
     #[arg(long, default_value = "experiments/hyperparams")]
     out_dir: PathBuf,
@@ -51,8 +55,33 @@ pub fn run(args: &TuneArgs) -> Result<()> {
     } else {
         Method::Tpe
     };
+    if let Some(n) = args.score_trial {
+        let log = paths::resolve(&args.out_dir).join(format!(
+            "{}-trials-{}.csv",
+            condition.name(),
+            args.method
+        ));
+        let text = std::fs::read_to_string(&log).with_context(|| {
+            format!("--score-trial {n}: reading the trial log {}", log.display())
+        })?;
+        let space = tuning::table2_space();
+        let trials = tuning::read_log(&space, &text, &log.display().to_string())
+            .map_err(|e| anyhow::anyhow!(e))?;
+        let Some(trial) = trials.get(n) else {
+            bail!(
+                "--score-trial {n}: {} holds trials 0 to {}",
+                log.display(),
+                trials.len().saturating_sub(1)
+            );
+        };
+        let hp = tuning::hyperparams_of(&space, &trial.point);
+        let what = format!("trial {n} of {}", log.display());
+        return score(args, condition, epochs, &what, &hp);
+    }
     if let Some(file) = &args.score {
-        return score(args, condition, epochs, file);
+        let path = paths::resolve(file);
+        let hp = Hyperparams::load(&path)?;
+        return score(args, condition, epochs, &path.display().to_string(), &hp);
     }
     let dir = paths::resolve(&args.out_dir);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -160,20 +189,23 @@ fn search_config(
     }
 }
 
-/// `tune --score FILE`.
-fn score(args: &TuneArgs, condition: Condition, epochs: u32, file: &std::path::Path) -> Result<()> {
-    let path = paths::resolve(file);
-    let hp = Hyperparams::load(&path)?;
+/// `tune --score FILE` and `--score-trial N`: `hp` (described by `what`) on agents
+/// 1..=seeds-per-trial.
+fn score(
+    args: &TuneArgs,
+    condition: Condition,
+    epochs: u32,
+    what: &str,
+    hp: &Hyperparams,
+) -> Result<()> {
     let name = condition.name().to_owned();
     let cfg = search_config(args, condition, epochs, Method::Tpe);
     eprintln!(
-        "{name}: scoring {} with {} agents of {epochs} epochs at L = 0",
-        path.display(),
+        "{name}: scoring {what} with {} agents of {epochs} epochs at L = 0",
         args.seeds_per_trial
     );
     let start = std::time::Instant::now();
-    let scores =
-        tuning::score(&cfg, &hp).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let scores = tuning::score(&cfg, hp).map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
     let mut finished = Vec::new();
     for (i, s) in scores.iter().enumerate() {
         match s {
