@@ -124,7 +124,7 @@ fn grid(spec: &Path, jobs: &[usize], repeats: u32) -> Result<()> {
             );
             println!("grid_steps_per_s jobs={n}: {rate:.0}");
             rates[j].push(rate);
-            let files = run_files(store.dir())?;
+            let files = run_files(&spec, &store)?;
             match &reference {
                 None => reference = Some(files),
                 Some(r) => identical &= *r == files,
@@ -162,26 +162,18 @@ fn grid(spec: &Path, jobs: &[usize], repeats: u32) -> Result<()> {
     Ok(())
 }
 
-/// The run files under `dir` (relative path, bytes), sorted.
-fn run_files(dir: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d)? {
-            let path = entry?.path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path
-                .file_name()
-                .is_some_and(|n| n.to_string_lossy().starts_with("seed"))
-            {
-                let rel = path.strip_prefix(dir).expect("under dir").to_path_buf();
-                out.push((rel, std::fs::read(&path)?));
-            }
-        }
-    }
-    out.sort();
-    Ok(out)
+/// The run files of `spec`'s grid in `store` (relative path, bytes), in grid order.
+fn run_files(
+    spec: &feedfreq_bench_harness::spec::Spec,
+    store: &feedfreq_bench_harness::store::Store,
+) -> Result<Vec<(PathBuf, Vec<u8>)>> {
+    feedfreq_bench_harness::grid::expand(spec)
+        .iter()
+        .map(|key| {
+            let rel = key.relative_path();
+            Ok((rel.clone(), std::fs::read(store.dir().join(&rel))?))
+        })
+        .collect()
 }
 
 /// `VmHWM` of this process (Linux), e.g. "5.2 MB".

@@ -5,7 +5,7 @@ use anyhow::{Context, Result, bail};
 use feedfreq_bench_harness::analysis;
 use feedfreq_bench_harness::grid::Shard;
 use feedfreq_bench_harness::runner::{GridOptions, run_grid};
-use feedfreq_bench_harness::spec::{Kind, Scale, Spec, StepAxis};
+use feedfreq_bench_harness::spec::{Kind, Scale, Spec};
 use feedfreq_bench_harness::store::{Store, write_atomic};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -160,8 +160,8 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
     }
     let outputs = analysis::analyse(&spec, &store).context("analysis")?;
     if let Some(table) = &outputs.table {
-        if spec.step_axis != StepAxis::Executed {
-            println!("Step axis: {}.", spec.step_axis.title());
+        if let Some(note) = spec.step_axis.note() {
+            println!("{note}");
         }
         print!("{}", table.to_markdown());
     }

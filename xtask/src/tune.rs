@@ -56,11 +56,7 @@ pub fn run(args: &TuneArgs) -> Result<()> {
         Method::Tpe
     };
     if let Some(n) = args.score_trial {
-        let log = paths::resolve(&args.out_dir).join(format!(
-            "{}-trials-{}.csv",
-            condition.name(),
-            args.method
-        ));
+        let log = trial_log(&paths::resolve(&args.out_dir), args, &condition);
         let text = std::fs::read_to_string(&log).with_context(|| {
             format!("--score-trial {n}: reading the trial log {}", log.display())
         })?;
@@ -86,7 +82,7 @@ pub fn run(args: &TuneArgs) -> Result<()> {
     let dir = paths::resolve(&args.out_dir);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let name = condition.name().to_owned();
-    let log = dir.join(format!("{name}-trials-{}.csv", args.method));
+    let log = trial_log(&dir, args, &condition);
     let cfg = search_config(args, condition, epochs, method);
     eprintln!(
         "{name}: {} search, {} trials of {epochs} epochs at L = 0, log {}",
@@ -166,6 +162,11 @@ pub fn run(args: &TuneArgs) -> Result<()> {
     println!("best trial {best_trial}: validation positioning error {best_loss}");
     eprintln!("wrote {} and {}", out.display(), log.display());
     Ok(())
+}
+
+/// The trial log of the search of `args` in `dir`: `<condition>-trials-<method>.csv`.
+fn trial_log(dir: &std::path::Path, args: &TuneArgs, condition: &Condition) -> PathBuf {
+    dir.join(format!("{}-trials-{}.csv", condition.name(), args.method))
 }
 
 /// The search of the command line (the paper's dataset seed and per-trial budget).

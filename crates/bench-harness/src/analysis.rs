@@ -184,14 +184,10 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
                     figures(spec, cr, &groups, &dir, &mut out)?;
                 }
             }
-            let mut md = table.to_markdown();
-            if spec.step_axis != StepAxis::Executed {
-                md = format!(
-                    "Step axis: {} (step_axis = \"{}\").\n\n{md}",
-                    spec.step_axis.title(),
-                    spec.step_axis.name()
-                );
-            }
+            let md = match spec.step_axis.note() {
+                Some(note) => format!("{note}\n\n{}", table.to_markdown()),
+                None => table.to_markdown(),
+            };
             out.write(dir.join(format!("{}.md", spec.name)), &md)?;
             out.write(dir.join(format!("{}.csv", spec.name)), &table.to_csv())?;
             out.write(dir.join(format!("{}.tex", spec.name)), &table.to_latex())?;

@@ -112,6 +112,17 @@ impl StepAxis {
         }
     }
 
+    /// The line tables start with when the axis is not the default one.
+    pub fn note(self) -> Option<String> {
+        (self != StepAxis::Executed).then(|| {
+            format!(
+                "Step axis: {} (step_axis = \"{}\").",
+                self.title(),
+                self.name()
+            )
+        })
+    }
+
     /// The axis title of figures.
     pub fn title(self) -> &'static str {
         match self {
