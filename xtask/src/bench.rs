@@ -53,6 +53,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             epochs: 1,
             validation: false,
             learn: true,
+            steps_max_counts: feedfreq_teacher::StepCount::Executed,
         };
         let mut run = Run::new(config, &data)?;
         let start = Instant::now();

@@ -160,7 +160,7 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
     }
     let outputs = analysis::analyse(&spec, &store).context("analysis")?;
     if let Some(table) = &outputs.table {
-        if let Some(note) = spec.step_axis.note() {
+        if let Some(note) = feedfreq_bench_harness::spec::axis_note(spec.step_axis) {
             println!("{note}");
         }
         print!("{}", table.to_markdown());

@@ -96,6 +96,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         epochs: args.epochs,
         validation: args.validation,
         learn: true,
+        steps_max_counts: feedfreq_teacher::StepCount::Executed,
     };
     let mut steps = 0u64;
     let mut rows = Vec::new();

@@ -6,12 +6,13 @@
 
 use crate::grid::expand;
 use crate::plot::{self, CurveSeries, ThresholdSeries};
-use crate::spec::{Kind, Output, Spec, StepAxis};
+use crate::spec::{Kind, Output, Spec, axis_note, axis_title};
 use crate::store::{RunRecord, Store, StoreError, write_atomic};
 use feedfreq_stats::{
     Curve, EffectTable, Group, MeanCurve, Outcome, StatsError, Summary, Threshold, rank_sum,
     thresholded,
 };
+use feedfreq_teacher::StepCount;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -47,7 +48,7 @@ pub struct ConditionRuns {
 
 impl ConditionRuns {
     /// Learning curves as statistics groups, over the step axis `axis`.
-    pub fn curve_groups(&self, axis: StepAxis) -> Result<Vec<Group>, StatsError> {
+    pub fn curve_groups(&self, axis: StepCount) -> Result<Vec<Group>, StatsError> {
         self.groups
             .iter()
             .map(|(label, records)| {
@@ -184,7 +185,7 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
                     figures(spec, cr, &groups, &dir, &mut out)?;
                 }
             }
-            let md = match spec.step_axis.note() {
+            let md = match axis_note(spec.step_axis) {
                 Some(note) => format!("{note}\n\n{}", table.to_markdown()),
                 None => table.to_markdown(),
             };
@@ -230,7 +231,7 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
                 let title = format!("{}: schedules", cr.condition);
                 out.plot(
                     dir.join(format!("{}-{}.svg", spec.name, cr.condition)),
-                    |path| plot::evolution(path, &title, spec.step_axis.title(), &series, &[]),
+                    |path| plot::evolution(path, &title, axis_title(spec.step_axis), &series, &[]),
                 )?;
             }
             md.push_str(
@@ -406,7 +407,7 @@ fn figures(
         plot::evolution(
             path,
             &format!("{}: failure-rate evolution", cr.condition),
-            spec.step_axis.title(),
+            axis_title(spec.step_axis),
             &series_a,
             &markers,
         )
@@ -509,10 +510,10 @@ nao2,40,100,0.5,-20.0,0.001,sig,false
                 .to_vec()
         };
         // Corrections so far: 10, 30, 30.
-        assert_eq!(steps(StepAxis::Executed), [100.0, 250.0, 300.0]);
-        assert_eq!(steps(StepAxis::Kept), [90.0, 220.0, 270.0]);
-        assert_eq!(steps(StepAxis::UndoAsStep), [110.0, 280.0, 330.0]);
-        let rates = runs.curve_groups(StepAxis::Kept).unwrap()[0].curves[0]
+        assert_eq!(steps(StepCount::Executed), [100.0, 250.0, 300.0]);
+        assert_eq!(steps(StepCount::Kept), [90.0, 220.0, 270.0]);
+        assert_eq!(steps(StepCount::UndoAsStep), [110.0, 280.0, 330.0]);
+        let rates = runs.curve_groups(StepCount::Kept).unwrap()[0].curves[0]
             .failure_rate()
             .to_vec();
         assert_eq!(rates, [0.5, 0.25, 0.5 / 3.0]);

@@ -11,7 +11,7 @@ use crate::spec::{Spec, fingerprint};
 use crate::store::{Store, StoreError};
 use feedfreq_cacla::{Event, Hyperparams, Run, RunConfig, TrainError};
 use feedfreq_kinematics::{Condition, Datasets, Split};
-use feedfreq_teacher::Schedule;
+use feedfreq_teacher::{Schedule, StepCount};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -73,6 +73,7 @@ pub fn run_config(spec: &Spec, key: &RunKey) -> RunConfig {
         epochs: spec.epochs,
         validation: false,
         learn: spec.kind != crate::spec::Kind::Complexity,
+        steps_max_counts: spec.steps_max_counts,
     }
 }
 
@@ -87,6 +88,9 @@ struct RunIdentity<'a> {
     dataset_seed: u64,
     validation: bool,
     learn: bool,
+    /// Left out while it is the default, so that runs saved before it existed keep their hash.
+    #[serde(skip_serializing_if = "StepCount::is_default")]
+    steps_max_counts: StepCount,
 }
 
 /// The run hash of `key` (independent of the spec's name, labels and the hyperparameters'
@@ -105,6 +109,12 @@ pub fn run_hash(spec: &Spec, key: &RunKey) -> String {
         dataset_seed: spec.dataset_seed,
         validation: config.validation,
         learn: config.learn,
+        // Without consultations nothing is corrected, so every charge gives the same run.
+        steps_max_counts: if config.schedule.never_consults() {
+            StepCount::Executed
+        } else {
+            config.steps_max_counts
+        },
     };
     fingerprint(&serde_json::to_string(&identity).expect("identity serialises"))
 }
@@ -331,7 +341,40 @@ fn progress_bar(len: u64, visible: bool) -> ProgressBar {
 
 #[cfg(test)]
 mod tests {
-    use super::clock;
+    use super::*;
+    use crate::spec::Scale;
+    use std::path::Path;
+
+    fn spec(path: &str) -> Spec {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        Spec::load(&root.join(path), Scale::Paper, &root).unwrap()
+    }
+
+    fn key(schedule: &str) -> RunKey {
+        RunKey {
+            condition: "nao2".into(),
+            schedule: schedule.into(),
+            seed: 1,
+        }
+    }
+
+    #[test]
+    fn run_hashes_of_stored_runs_stay_put_and_charges_split_them() {
+        let plain = spec("experiments/fig-nao2.toml");
+        // Pinned: the hash under which the paper-scale run is stored in results/shared-runs/
+        // (it was computed before `steps_max_counts` existed). If it moves, every stored run is
+        // orphaned and reruns.
+        assert_eq!(run_hash(&plain, &key("0.5")), "990ec9fe16573eb1");
+        for v in ["kept", "undo-as-step"] {
+            let charged = spec(&format!("experiments/steps-max/fig-nao2-{v}.toml"));
+            assert_ne!(
+                run_hash(&charged, &key("0.5")),
+                run_hash(&plain, &key("0.5"))
+            );
+            // L = 0 corrects nothing: the same run, shared.
+            assert_eq!(run_hash(&charged, &key("0")), run_hash(&plain, &key("0")));
+        }
+    }
 
     #[test]
     fn clock_reads_hours_minutes_seconds() {

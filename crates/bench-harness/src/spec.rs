@@ -1,7 +1,7 @@
 //! Experiment specs: one TOML file per paper artefact in `experiments/`.
 //!
 //! A spec names conditions, the L grid and/or named schedules, the number of seeds, epochs,
-//! thresholds per condition, the outputs to write, what the step axis counts ([`StepAxis`]),
+//! thresholds per condition, the outputs to write, what Steps_max and the step axis count ([`StepCount`]),
 //! and a `[quick]` reduction. Unknown keys are errors; every error names the file, the key, the
 //! bad value and what is allowed.
 //!
@@ -10,7 +10,7 @@
 
 use feedfreq_cacla::Hyperparams;
 use feedfreq_kinematics::Condition;
-use feedfreq_teacher::{AskLikelihood, Schedule};
+use feedfreq_teacher::{AskLikelihood, Schedule, StepCount};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -75,62 +75,31 @@ impl Output {
     }
 }
 
-/// What the cumulative step axis of learning curves (and so of the thresholds) counts. The
-/// paper measures learning "with respect to the cumulative steps" (Methods, "Performance
-/// Metrics") without saying how an action the teacher corrected counts; the training loop counts
-/// every executed action (`feedfreq_cacla::training`), and each run stores its corrections per
-/// epoch, so the other readings are analysis only: the same runs, no retraining, not part of the
-/// spec hash. (Episodes still end at Steps_max executed actions in every reading.)
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum StepAxis {
-    /// Every executed action, corrected or not (the default).
-    #[default]
-    Executed,
-    /// Only the actions the teacher let stand: a corrected action costs nothing.
-    Kept,
-    /// Every executed action plus one step per correction for moving back.
-    UndoAsStep,
+/// The title of a figure's step axis under `axis`.
+///
+/// The paper measures learning "with respect to the cumulative steps" (Methods, "Performance
+/// Metrics") without saying how an action the teacher corrected counts ([`StepCount`]). Each run
+/// stores its executed actions and its corrections per epoch, so the spec key `step_axis` is
+/// analysis only: the same runs, no retraining, not part of the spec hash. What ends an episode
+/// is the separate, training-side key `steps_max_counts`, which is part of every run hash when
+/// it is not the default.
+pub fn axis_title(axis: StepCount) -> &'static str {
+    match axis {
+        StepCount::Executed => "cumulative environment steps",
+        StepCount::Kept => "cumulative environment steps, corrected actions not counted",
+        StepCount::UndoAsStep => "cumulative environment steps, each correction counted twice",
+    }
 }
 
-impl StepAxis {
-    /// The axis value after `executed` actions of which `corrected` were undone.
-    pub fn steps(self, executed: u64, corrected: u64) -> u64 {
-        match self {
-            StepAxis::Executed => executed,
-            StepAxis::Kept => executed - corrected,
-            StepAxis::UndoAsStep => executed + corrected,
-        }
-    }
-
-    /// The value as written in a spec.
-    pub fn name(self) -> &'static str {
-        match self {
-            StepAxis::Executed => "executed",
-            StepAxis::Kept => "kept",
-            StepAxis::UndoAsStep => "undo-as-step",
-        }
-    }
-
-    /// The line tables start with when the axis is not the default one.
-    pub fn note(self) -> Option<String> {
-        (self != StepAxis::Executed).then(|| {
-            format!(
-                "Step axis: {} (step_axis = \"{}\").",
-                self.title(),
-                self.name()
-            )
-        })
-    }
-
-    /// The axis title of figures.
-    pub fn title(self) -> &'static str {
-        match self {
-            StepAxis::Executed => "cumulative environment steps",
-            StepAxis::Kept => "cumulative environment steps, corrected actions not counted",
-            StepAxis::UndoAsStep => "cumulative environment steps, each correction counted twice",
-        }
-    }
+/// The line tables start with when the step axis is not the default one.
+pub fn axis_note(axis: StepCount) -> Option<String> {
+    (!axis.is_default()).then(|| {
+        format!(
+            "Step axis: {} (step_axis = \"{}\").",
+            axis_title(axis),
+            axis.name()
+        )
+    })
 }
 
 fn all_outputs() -> Vec<Output> {
@@ -185,9 +154,12 @@ pub struct SpecFile {
     /// Formats to write (`markdown`, `csv`, `latex`, `svg`); all by default.
     #[serde(default = "all_outputs")]
     pub outputs: Vec<Output>,
-    /// What the step axis counts (`executed`, `kept`, `undo-as-step`; see [`StepAxis`]).
+    /// What the step axis counts (`executed`, `kept`, `undo-as-step`; see [`axis_title`]).
     #[serde(default)]
-    pub step_axis: StepAxis,
+    pub step_axis: StepCount,
+    /// What a corrected action uses of an episode's Steps_max (the same values).
+    #[serde(default)]
+    pub steps_max_counts: StepCount,
     pub quick: Option<Reduction>,
 }
 
@@ -243,7 +215,11 @@ pub struct Spec {
     pub outputs: Vec<Output>,
     /// Analysis only, like `outputs`: not part of the hash.
     #[serde(skip)]
-    pub step_axis: StepAxis,
+    pub step_axis: StepCount,
+    /// Training: part of the hash, but left out while it is the default so that results saved
+    /// before the key existed keep their hashes.
+    #[serde(skip_serializing_if = "StepCount::is_default")]
+    pub steps_max_counts: StepCount,
 }
 
 /// The grid part of a spec (empty for kinds that train nothing).
@@ -359,7 +335,7 @@ impl SpecFile {
         if let Some(w) = labels.windows(2).find(|w| w[0] == w[1]) {
             return Err(err(format!("schedule `{}` appears twice", w[0])));
         }
-        if self.kind == Kind::Complexity && self.step_axis != StepAxis::Executed {
+        if self.kind == Kind::Complexity && !self.step_axis.is_default() {
             return Err(err(format!(
                 "step_axis = \"{}\": kind complexity has no learning curves, so no step axis; \
                  it applies to kinds effect-table, curves and schedules",
@@ -433,6 +409,7 @@ impl SpecFile {
             hyperparam_files,
             outputs: self.checked_outputs(file)?,
             step_axis: self.step_axis,
+            steps_max_counts: self.steps_max_counts,
         })
     }
 
@@ -449,7 +426,8 @@ impl SpecFile {
             ("schedules", !self.schedules.is_empty()),
             ("seeds", self.seeds != 0),
             ("thresholds", !self.thresholds.is_empty()),
-            ("step_axis", self.step_axis != StepAxis::Executed),
+            ("step_axis", !self.step_axis.is_default()),
+            ("steps_max_counts", !self.steps_max_counts.is_default()),
         ];
         if let Some((key, _)) = unused.iter().find(|(_, given)| *given) {
             return Err(SpecError {
@@ -677,13 +655,13 @@ mod tests {
     #[test]
     fn the_step_axis_is_analysis_only_and_checked() {
         let executed = load(GOOD, Scale::Paper).unwrap();
-        assert_eq!(executed.step_axis, StepAxis::Executed);
+        assert_eq!(executed.step_axis, StepCount::Executed);
         let kept = load(
             &GOOD.replace("epochs = 3", "epochs = 3\nstep_axis = \"kept\""),
             Scale::Paper,
         )
         .unwrap();
-        assert_eq!(kept.step_axis, StepAxis::Kept);
+        assert_eq!(kept.step_axis, StepCount::Kept);
         // The same runs: the hash (and so every run hash) is unchanged.
         assert_eq!(kept.hash(), executed.hash());
         let e = load(
@@ -708,9 +686,31 @@ mod tests {
             e.contains("step_axis = \"undo-as-step\": kind complexity has no learning curves"),
             "{e}"
         );
-        assert_eq!(StepAxis::Executed.steps(100, 30), 100);
-        assert_eq!(StepAxis::Kept.steps(100, 30), 70);
-        assert_eq!(StepAxis::UndoAsStep.steps(100, 30), 130);
+    }
+
+    #[test]
+    fn steps_max_counts_is_part_of_the_hash_unless_default() {
+        let plain = load(GOOD, Scale::Paper).unwrap();
+        let with = |v: &str| {
+            load(
+                &GOOD.replace(
+                    "epochs = 3",
+                    &format!("epochs = 3\nsteps_max_counts = \"{v}\""),
+                ),
+                Scale::Paper,
+            )
+        };
+        let explicit = with("executed").unwrap();
+        assert_eq!(explicit.hash(), plain.hash());
+        let kept = with("kept").unwrap();
+        assert_eq!(kept.steps_max_counts, StepCount::Kept);
+        assert_ne!(kept.hash(), plain.hash());
+        assert_ne!(with("undo-as-step").unwrap().hash(), kept.hash());
+        let e = with("twice").unwrap_err().to_string();
+        assert!(
+            e.contains("steps_max_counts") && e.contains("`undo-as-step`"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -729,16 +729,20 @@ mod tests {
             assert_eq!(spec.hyperparams["kuka7"].critic.hidden.len(), 2);
             assert!(spec.hyperparam_files["nao2"].ends_with("experiments/hyperparams/nao2.toml"));
         }
-        let e = load(
-            &table.replace("[hyperparams]", "seeds = 3\n[hyperparams]"),
-            Scale::Paper,
-        )
-        .unwrap_err()
-        .to_string();
-        assert!(
-            e.contains("`seeds` is not used by kind SearchSpace") && e.contains("allowed keys are"),
-            "{e}"
-        );
+        for key in ["seeds = 3", "steps_max_counts = \"kept\""] {
+            let e = load(
+                &table.replace("[hyperparams]", &format!("{key}\n[hyperparams]")),
+                Scale::Paper,
+            )
+            .unwrap_err()
+            .to_string();
+            let name = key.split(' ').next().unwrap();
+            assert!(
+                e.contains(&format!("`{name}` is not used by kind SearchSpace"))
+                    && e.contains("allowed keys are"),
+                "{e}"
+            );
+        }
         let e = load(&table.replace("kuka7 =", "kuka4 ="), Scale::Paper)
             .unwrap_err()
             .to_string();
@@ -752,7 +756,7 @@ mod tests {
     fn the_shipped_specs_load_at_both_scales() {
         // experiments/ and its spec folders (not the hyperparameter files).
         let mut paths = Vec::new();
-        for dir in ["", "bench", "step-axis"] {
+        for dir in ["", "bench", "step-axis", "steps-max"] {
             for entry in std::fs::read_dir(root().join("experiments").join(dir)).unwrap() {
                 paths.push(entry.unwrap().path());
             }

@@ -202,6 +202,7 @@ fn objective(
         epochs: cfg.epochs,
         validation: true,
         learn: true,
+        steps_max_counts: feedfreq_teacher::StepCount::Executed,
     };
     let mut run = Run::new(run_config, data).map_err(|e| e.to_string())?;
     run.limit_actor_updates_per_step(cfg.actor_updates_per_step);

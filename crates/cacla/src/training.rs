@@ -4,9 +4,11 @@
 //! One epoch is one episode per training pair, in the dataset's fixed order. In a training step
 //! the agent takes an exploratory action; if the teacher is consulted (probability L) and calls
 //! it a mistake, the configuration is restored, nothing is learnt, and a new action is drawn from
-//! the same state; otherwise the agent learns from the transition. Every executed action, undone
-//! or not, counts towards Steps_max and the cumulative step count. An episode ends at the goal
-//! zone (terminal) or after Steps_max steps (not terminal: the update bootstraps as usual).
+//! the same state; otherwise the agent learns from the transition. An episode ends at the goal
+//! zone (terminal) or after Steps_max steps (not terminal: the update bootstraps as usual). What a
+//! corrected action uses of Steps_max is [`RunConfig::steps_max_counts`]: by default one step like
+//! any other ([`StepCount::Executed`]). The cumulative step count of the metrics always counts
+//! executed actions; with the per-epoch `mistakes` it gives the other readings.
 //!
 //! After each epoch the greedy policy is evaluated on the test set (and optionally the
 //! validation set): no teacher, no undo, no learning, no noise.
@@ -23,7 +25,7 @@ use crate::noise::Gaussian;
 use feedfreq_kinematics::sampling::{SeedRng, stream};
 use feedfreq_kinematics::{Condition, Dataset, Datasets, Split};
 use feedfreq_nn::FlushSubnormals;
-use feedfreq_teacher::{Feedback, Progress, Schedule, Verdict};
+use feedfreq_teacher::{Feedback, Progress, Schedule, StepCount, Verdict};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -40,6 +42,8 @@ pub struct RunConfig {
     pub validation: bool,
     /// `false`: no policy or critic updates (the paper's task-complexity measurement).
     pub learn: bool,
+    /// What counts towards an episode's Steps_max.
+    pub steps_max_counts: StepCount,
 }
 
 /// Stream ids of the agent seed.
@@ -298,21 +302,25 @@ impl<'d> Run<'d> {
         })
     }
 
-    /// One training episode on pair `i` of `data`; returns (steps, reached).
+    /// One training episode on pair `i` of `data`; returns (executed actions, reached).
     fn train_episode(&mut self, data: &Dataset, i: usize) -> Result<(u32, bool), TrainError> {
         let steps_max = self.config.condition.steps_max() as u32;
+        let charge = self.config.steps_max_counts;
         self.env.reset(data.start(i), data.goal(i));
         self.env.state(&mut self.state);
-        let mut steps = 0;
-        while steps < steps_max {
+        // `used`: Steps_max spent so far; `steps`: actions executed.
+        let (mut used, mut steps) = (0, 0);
+        while used < steps_max {
             self.agent
                 .explore(&self.state, &mut self.noise, &mut self.action)
                 .map_err(|e| self.diverged(e))?;
             let t = self.env.apply(&self.action);
             steps += 1;
             self.cumulative_steps += 1;
-            if self.feedback.consult(t.distance_before, t.distance_after) == Some(Verdict::Mistake)
-            {
+            let corrected = self.feedback.consult(t.distance_before, t.distance_after)
+                == Some(Verdict::Mistake);
+            used += charge.cost(corrected);
+            if corrected {
                 self.env.undo();
                 continue;
             }
@@ -448,6 +456,7 @@ mod tests {
             epochs,
             validation: false,
             learn: true,
+            steps_max_counts: StepCount::Executed,
         }
     }
 
@@ -489,6 +498,44 @@ mod tests {
         assert!(m.consultations >= m.mistakes);
         // L = 0.99 consults about 99 % of the steps.
         assert!(m.consultations as f64 > 0.97 * m.cumulative_steps as f64);
+    }
+
+    #[test]
+    fn steps_max_counts_what_its_reading_says() {
+        let cond = Condition::nao2();
+        let data = Datasets::generate(&cond, 0);
+        let (n, steps_max) = (data.train.len() as u64, cond.steps_max() as u64);
+        let epoch = |counts, l| {
+            let mut c = config(l, 3, 1);
+            c.steps_max_counts = counts;
+            Run::new(c, &data)
+                .unwrap()
+                .train_epoch(&mut |_| {})
+                .unwrap()
+        };
+        // No corrections at L = 0: every reading is the same run.
+        let plain = epoch(StepCount::Executed, 0.0);
+        for c in [StepCount::Kept, StepCount::UndoAsStep] {
+            assert_eq!(epoch(c, 0.0), plain);
+        }
+        let mut executed = Vec::new();
+        for c in StepCount::ALL {
+            let m = epoch(c, 0.99);
+            assert!(m.mistakes > 0);
+            let failures = (m.train_failure_rate * n as f64).round() as u64;
+            let spent = c.steps(m.cumulative_steps, m.mistakes);
+            // A failed episode spends exactly Steps_max; the last action may overshoot it by one
+            // when a correction costs two.
+            let overshoot = u64::from(c == StepCount::UndoAsStep);
+            assert!(spent <= n * (steps_max + overshoot), "{c:?}: {spent}");
+            assert!(spent >= failures * steps_max, "{c:?}: {spent}");
+            executed.push(m.cumulative_steps);
+        }
+        // Free corrections let an episode execute more actions, costly ones fewer.
+        assert!(
+            executed[1] > executed[0] && executed[0] > executed[2],
+            "{executed:?}"
+        );
     }
 
     #[test]

@@ -21,6 +21,7 @@ fn config(l: f64, seed: u64, epochs: u32) -> RunConfig {
         epochs,
         validation: false,
         learn: true,
+        steps_max_counts: feedfreq_teacher::StepCount::Executed,
     }
 }
 

@@ -43,6 +43,7 @@ fn training_steps_do_not_allocate() {
             epochs: 1,
             validation: false,
             learn: true,
+            steps_max_counts: feedfreq_teacher::StepCount::Executed,
         };
         let mut run = Run::new(config, &data).unwrap();
         run.train_steps(100).unwrap(); // warm up

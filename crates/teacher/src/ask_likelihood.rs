@@ -127,6 +127,15 @@ impl Schedule {
         }
     }
 
+    /// `true` when L is 0 in every epoch: the teacher is never consulted, so nothing is ever
+    /// corrected.
+    pub fn never_consults(&self) -> bool {
+        match self {
+            Schedule::Constant(l) => l.value() == 0.0,
+            Schedule::Piecewise(p) => p.iter().all(|(_, l)| l.value() == 0.0),
+        }
+    }
+
     /// A short label: `0.5` or `0@1,0.5@14,0.99@18`.
     pub fn label(&self) -> String {
         match self {
@@ -154,6 +163,18 @@ mod tests {
         }
         assert_eq!(AskLikelihood::paper_grid().len(), 11);
         assert_eq!(AskLikelihood::paper_grid()[10].value(), 0.99);
+    }
+
+    #[test]
+    fn only_all_zero_schedules_never_consult() {
+        assert!(Schedule::constant(0.0).unwrap().never_consults());
+        assert!(!Schedule::constant(0.1).unwrap().never_consults());
+        assert!(
+            Schedule::piecewise(&[(1, 0.0), (5, 0.0)])
+                .unwrap()
+                .never_consults()
+        );
+        assert!(!Schedule::paper_adaptive().never_consults());
     }
 
     #[test]
