@@ -2,7 +2,9 @@
 //! at L = 0 and then L = 0.5 (the figure performance work is judged by), with the step's counted
 //! floating-point work against the core's measured peak. With `--grid`: the grid runner's
 //! throughput at one and two worker threads on a small committed grid, alternating, with the
-//! speed-up, the peak resident memory and whether both gave the same files.
+//! speed-up, the peak resident memory and whether both gave the same files; and, as the host's
+//! ceiling for that speed-up, how much faster as many independent learners (no runner, nothing
+//! shared) train together than one alone.
 
 use crate::paths;
 use anyhow::Result;
@@ -98,6 +100,7 @@ fn grid(spec: &Path, jobs: &[usize], repeats: u32) -> Result<()> {
     let spec = Spec::load(spec, Scale::Paper, &paths::root())?;
     let scratch = std::env::temp_dir().join(format!("feedfreq-bench-grid-{}", std::process::id()));
     let mut rates: Vec<Vec<f64>> = vec![Vec::new(); jobs.len()];
+    let mut ceilings: Vec<Vec<f64>> = vec![Vec::new(); jobs.len()];
     let mut reference: Option<Vec<(PathBuf, Vec<u8>)>> = None;
     let mut identical = true;
     for round in 0..repeats {
@@ -131,6 +134,9 @@ fn grid(spec: &Path, jobs: &[usize], repeats: u32) -> Result<()> {
                 Some(r) => identical &= *r == files,
             }
             std::fs::remove_dir_all(&dir)?;
+            let alone = independent_learners(&spec, n, CEILING_STEPS)?;
+            eprintln!("{n} independent learners: {alone:.0} steps/s together");
+            ceilings[j].push(alone);
         }
     }
     let _ = std::fs::remove_dir(&scratch);
@@ -144,10 +150,22 @@ fn grid(spec: &Path, jobs: &[usize], repeats: u32) -> Result<()> {
         }
     };
     let base = median(&mut rates[0]);
+    let ceiling_base = median(&mut ceilings[0]);
     for (j, &n) in jobs.iter().enumerate() {
         let m = median(&mut rates[j]);
+        let host = median(&mut ceilings[j]) / ceiling_base;
+        let ceiling = if j == 0 {
+            String::new()
+        } else {
+            format!(
+                "; {n} independent learners {host:.2}x {} (the host's ceiling), so the runner \
+                 delivers {:.0} % of it",
+                jobs[0],
+                100.0 * (m / base) / host
+            )
+        };
         println!(
-            "--jobs {n}: median {m:.0} steps/s, {:.2}x --jobs {}",
+            "--jobs {n}: median {m:.0} steps/s, {:.2}x --jobs {}{ceiling}",
             m / base,
             jobs[0]
         );
@@ -161,6 +179,50 @@ fn grid(spec: &Path, jobs: &[usize], repeats: u32) -> Result<()> {
         anyhow::bail!("the grid's run files differ between thread counts");
     }
     Ok(())
+}
+
+/// Steps each independent learner trains in a ceiling measurement (about 2 s for nao4).
+const CEILING_STEPS: u64 = 300_000;
+
+/// Steps per second of `n` learners training together on `n` threads, each its own agent (the
+/// first condition of `spec`, L = 0.5, seeds 1..=n): what the host gives `n` workers that share
+/// nothing, so a grid runner's speed-up can be read against it.
+fn independent_learners(
+    spec: &feedfreq_bench_harness::spec::Spec,
+    n: usize,
+    steps: u64,
+) -> Result<f64> {
+    let condition = Condition::by_name(&spec.conditions[0])?;
+    let data = Datasets::generate(&condition, spec.dataset_seed);
+    let configs = (1..=n as u64)
+        .map(|seed| {
+            Ok(RunConfig {
+                condition: condition.clone(),
+                hyperparams: spec.hyperparams[condition.name()].clone(),
+                schedule: Schedule::constant(0.5)?,
+                seed,
+                epochs: 1,
+                validation: false,
+                learn: true,
+                steps_max_counts: feedfreq_teacher::StepCount::Executed,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let start = Instant::now();
+    let trained = std::thread::scope(|scope| {
+        let handles: Vec<_> = configs
+            .into_iter()
+            .map(|config| {
+                let data = &data;
+                scope.spawn(move || Run::new(config, data)?.train_steps(steps))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a learner panicked"))
+            .sum::<Result<u64, _>>()
+    })?;
+    Ok(trained as f64 / start.elapsed().as_secs_f64())
 }
 
 /// The run files of `spec`'s grid in `store` (relative path, bytes), in grid order.
