@@ -181,8 +181,8 @@ fn grid(spec: &Path, jobs: &[usize], repeats: u32) -> Result<()> {
     Ok(())
 }
 
-/// Steps each independent learner trains in a ceiling measurement (about 2 s for nao4).
-const CEILING_STEPS: u64 = 300_000;
+/// Steps each independent learner trains in a ceiling measurement (a few seconds).
+const CEILING_STEPS: u64 = 1_000_000;
 
 /// Steps per second of `n` learners training together on `n` threads, each its own agent (the
 /// first condition of `spec`, L = 0.5, seeds 1..=n): what the host gives `n` workers that share
