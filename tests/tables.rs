@@ -86,8 +86,20 @@ nao2 = [90]
             "mean_curves.csv",
             "tiny-a-evolution.svg",
             "tiny-b-thresholded.svg",
+            "tiny-vs-paper.md",
             "tiny.csv",
             "tiny.md"
         ]
+    );
+    // The paper has nao2's "best" row (not the 90 % one) and its L = 0.5 column.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("against the paper's Table 3:\n  nao2: ") && stdout.contains(" of 1 cells"),
+        "{stdout}"
+    );
+    let cmp = std::fs::read_to_string(results.join("tiny/paper/tiny-vs-paper.md")).unwrap();
+    assert!(
+        cmp.contains("| nao2 | best | ") && cmp.contains(" / -4.00★ |"),
+        "{cmp}"
     );
 }

@@ -165,6 +165,9 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
         }
         print!("{}", table.to_markdown());
     }
+    if let Some(cmp) = &outputs.comparison {
+        println!("{}", cmp.summary());
+    }
     Written(outputs.files).report();
     Ok(())
 }

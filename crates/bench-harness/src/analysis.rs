@@ -114,6 +114,8 @@ pub struct Outputs {
     pub files: Vec<PathBuf>,
     /// The effect table, for kinds that have one.
     pub table: Option<EffectTable>,
+    /// The effect table against the paper's Table 3, when they share rows.
+    pub comparison: Option<crate::paper::Comparison>,
     /// The spec's `outputs`: files of other formats are not written.
     wanted: Vec<Output>,
 }
@@ -192,6 +194,11 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
             out.write(dir.join(format!("{}.md", spec.name)), &md)?;
             out.write(dir.join(format!("{}.csv", spec.name)), &table.to_csv())?;
             out.write(dir.join(format!("{}.tex", spec.name)), &table.to_latex())?;
+            out.comparison = crate::paper::compare(&table);
+            if let Some(cmp) = &out.comparison {
+                let md = cmp.to_markdown();
+                out.write(dir.join(format!("{}-vs-paper.md", spec.name)), &md)?;
+            }
             out.table = Some(table);
         }
         Kind::Schedules => {

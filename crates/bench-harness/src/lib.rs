@@ -14,6 +14,7 @@
 
 pub mod analysis;
 pub mod grid;
+pub mod paper;
 pub mod plot;
 pub mod runner;
 pub mod spec;
