@@ -4,7 +4,8 @@
 //!
 //! The crate knows nothing of networks or robots: a teacher sees two distances, a schedule sees
 //! [`Progress`]. New schedules (proficiency-driven), feedback budgets or imperfect teachers are a
-//! new [`Schedule`] variant or [`Teacher`] implementation; the agent is untouched.
+//! new [`Schedule`] variant or [`Teacher`] implementation; the agent is untouched. [`StepCount`]
+//! says what a corrected action costs in steps, which the paper leaves open.
 //!
 //! Invariants: L is always in [0, 1) ([`AskLikelihood`] cannot hold anything else); one draw per
 //! step from the caller's generator, whatever L is.
