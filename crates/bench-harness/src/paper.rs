@@ -8,7 +8,7 @@
 //! condition, threshold and L, so a table3, a `fig-<condition>` or any variant of them gets the
 //! comparison written next to it.
 
-use feedfreq_stats::effect_table::{Cell, EffectTable, P_HIGHLY};
+use feedfreq_stats::effect_table::{Cell, EffectTable};
 use feedfreq_stats::threshold::Threshold;
 use std::fmt::Write as _;
 
@@ -227,8 +227,7 @@ fn ours_text(c: &Cell) -> String {
     if !c.significant() {
         "-".into()
     } else {
-        let marker = if c.p_value < P_HIGHLY { "★" } else { "◆" };
-        format!("{:+.2}{marker}", c.effect_pp)
+        format!("{:+.2}{}", c.effect_pp, c.marker())
     }
 }
 

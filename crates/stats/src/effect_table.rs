@@ -32,7 +32,8 @@ impl Cell {
     pub fn detrimental(&self) -> bool {
         self.significant() && self.effect_pp > 0.0
     }
-    fn marker(&self) -> &'static str {
+    /// ★ for p < 0.001, ◆ otherwise (meaningful for significant cells).
+    pub fn marker(&self) -> &'static str {
         if self.highly_significant() {
             "★"
         } else {
