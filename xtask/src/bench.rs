@@ -47,16 +47,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         peak / 1e9
     );
     for l in [0.0, 0.5] {
-        let config = RunConfig {
-            condition: condition.clone(),
-            hyperparams: hyperparams.clone(),
-            schedule: Schedule::constant(l)?,
-            seed: args.seed,
-            epochs: 1,
-            validation: false,
-            learn: true,
-            steps_max_counts: feedfreq_teacher::StepCount::Executed,
-        };
+        let config = timed_config(&condition, &hyperparams, l, args.seed)?;
         let mut run = Run::new(config, &data)?;
         let start = Instant::now();
         let steps = run.train_steps(args.steps)?;
@@ -181,6 +172,25 @@ fn grid(spec: &Path, jobs: &[usize], repeats: u32) -> Result<()> {
     Ok(())
 }
 
+/// A learner that `bench` times: constant `l`, learning, no validation, the paper's step count.
+fn timed_config(
+    condition: &Condition,
+    hyperparams: &feedfreq_cacla::Hyperparams,
+    l: f64,
+    seed: u64,
+) -> Result<RunConfig> {
+    Ok(RunConfig {
+        condition: condition.clone(),
+        hyperparams: hyperparams.clone(),
+        schedule: Schedule::constant(l)?,
+        seed,
+        epochs: 1,
+        validation: false,
+        learn: true,
+        steps_max_counts: feedfreq_teacher::StepCount::Executed,
+    })
+}
+
 /// Steps each independent learner trains in a ceiling measurement (a few seconds).
 const CEILING_STEPS: u64 = 1_000_000;
 
@@ -195,18 +205,7 @@ fn independent_learners(
     let condition = Condition::by_name(&spec.conditions[0])?;
     let data = Datasets::generate(&condition, spec.dataset_seed);
     let configs = (1..=n as u64)
-        .map(|seed| {
-            Ok(RunConfig {
-                condition: condition.clone(),
-                hyperparams: spec.hyperparams[condition.name()].clone(),
-                schedule: Schedule::constant(0.5)?,
-                seed,
-                epochs: 1,
-                validation: false,
-                learn: true,
-                steps_max_counts: feedfreq_teacher::StepCount::Executed,
-            })
-        })
+        .map(|seed| timed_config(&condition, &spec.hyperparams[condition.name()], 0.5, seed))
         .collect::<Result<Vec<_>>>()?;
     let start = Instant::now();
     let trained = std::thread::scope(|scope| {
