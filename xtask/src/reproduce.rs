@@ -52,6 +52,19 @@ fn available_specs() -> Vec<String> {
     names
 }
 
+/// The order `all` runs the specs in: the tables first, so that table3 trains each condition's
+/// runs once and the figures take them from `shared-runs`; `fig-complexity` last, because its
+/// marks come from table3 (or the `fig-<condition>` specs) of the same scale.
+fn all_order(mut names: Vec<String>) -> Vec<String> {
+    let rank = |n: &str| match n {
+        _ if n.starts_with("table") => 0,
+        "fig-complexity" => 2,
+        _ => 1,
+    };
+    names.sort_by(|a, b| rank(a).cmp(&rank(b)).then_with(|| a.cmp(b)));
+    names
+}
+
 fn spec_path(target: &str) -> Result<PathBuf> {
     if target.ends_with(".toml") || target.contains('/') {
         let p = paths::resolve(Path::new(target));
@@ -76,9 +89,23 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let results = paths::resolve(&args.results);
     match args.target.as_str() {
         "all" => {
-            for name in available_specs() {
-                let path = spec_path(&name)?;
-                run_spec(&path, args, &results)?;
+            // One failing target (say, a run whose update explodes) does not stop the others:
+            // their runs and outputs are what a long `all` is for. The failures are listed at
+            // the end and make the command exit non-zero.
+            let mut failed = Vec::new();
+            for name in all_order(available_specs()) {
+                eprintln!("=== {name}");
+                if let Err(e) = spec_path(&name).and_then(|p| run_spec(&p, args, &results)) {
+                    eprintln!("error: {name}: {e:#}");
+                    failed.push(name);
+                }
+            }
+            if !failed.is_empty() {
+                bail!(
+                    "{} target(s) failed: {}; the other targets' results are written",
+                    failed.len(),
+                    failed.join(", ")
+                );
             }
             Ok(())
         }
@@ -190,6 +217,30 @@ impl Written {
     pub fn report(&self) {
         for f in &self.0 {
             eprintln!("wrote {}", f.display());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn all_runs_tables_first_and_complexity_last() {
+        let names = available_specs();
+        let order = all_order(names.clone());
+        assert_eq!(order.len(), names.len());
+        let pos = |n: &str| order.iter().position(|x| x == n).unwrap();
+        assert_eq!(&order[..3], ["table1", "table2", "table3"]);
+        assert_eq!(order.last().map(String::as_str), Some("fig-complexity"));
+        for fig in [
+            "fig-nao2",
+            "fig-nao4",
+            "fig-kuka2",
+            "fig-kuka4",
+            "fig-kuka7",
+        ] {
+            assert!(pos("table3") < pos(fig) && pos(fig) < pos("fig-complexity"));
         }
     }
 }
