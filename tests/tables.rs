@@ -87,6 +87,7 @@ nao2 = [90]
             "tiny-a-evolution.svg",
             "tiny-b-thresholded.svg",
             "tiny-vs-paper.md",
+            "tiny-vs-paper.svg",
             "tiny.csv",
             "tiny.md"
         ]
@@ -101,5 +102,10 @@ nao2 = [90]
     assert!(
         cmp.contains("| nao2 | best | ") && cmp.contains(" / -4.00★ |"),
         "{cmp}"
+    );
+    let svg = std::fs::read_to_string(results.join("tiny/paper/tiny-vs-paper.svg")).unwrap();
+    assert!(
+        svg.contains("nao2  best") && svg.contains("-4.00★") && svg.contains("L = 0.5"),
+        "{svg}"
     );
 }

@@ -194,11 +194,16 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
             out.write(dir.join(format!("{}.md", spec.name)), &md)?;
             out.write(dir.join(format!("{}.csv", spec.name)), &table.to_csv())?;
             out.write(dir.join(format!("{}.tex", spec.name)), &table.to_latex())?;
-            out.comparison = crate::paper::compare(&table);
-            if let Some(cmp) = &out.comparison {
+            let comparison = crate::paper::compare(&table);
+            if let Some(cmp) = &comparison {
                 let md = cmp.to_markdown();
                 out.write(dir.join(format!("{}-vs-paper.md", spec.name)), &md)?;
+                let title = format!("{} against the paper's Table 3", spec.name);
+                out.plot(dir.join(format!("{}-vs-paper.svg", spec.name)), |path| {
+                    plot::agreement(path, &title, cmp)
+                })?;
             }
+            out.comparison = comparison;
             out.table = Some(table);
         }
         Kind::Schedules => {

@@ -155,7 +155,7 @@ impl Agreement {
         }
     }
 
-    fn title(self) -> &'static str {
+    pub(crate) fn title(self) -> &'static str {
         match self {
             Agreement::SameSign => "both significant, same sign",
             Agreement::NeitherSignificant => "neither significant",
@@ -223,7 +223,8 @@ pub fn compare(table: &EffectTable) -> Option<Comparison> {
     (!rows.is_empty()).then_some(Comparison { rows })
 }
 
-fn ours_text(c: &Cell) -> String {
+/// Our cell as the comparison prints it: the effect with its marker, `-` when not significant.
+pub(crate) fn ours_text(c: &Cell) -> String {
     if !c.significant() {
         "-".into()
     } else {
@@ -231,7 +232,8 @@ fn ours_text(c: &Cell) -> String {
     }
 }
 
-fn paper_text(c: Option<PaperCell>) -> String {
+/// The paper's cell as printed: the effect with its marker, `-` when not significant.
+pub(crate) fn paper_text(c: Option<PaperCell>) -> String {
     match c {
         None => "-".into(),
         Some(p) => {

@@ -1,10 +1,13 @@
 //! Figures as SVG, styled like the paper's: (a) failure rate against cumulative steps on log-log
 //! axes, one colour per L, a circle at each L's best point, markers at the threshold step counts;
 //! (b) time-thresholded failure rates per L with SEM error bars and significance markers,
-//! detrimental points in red. The SVG backend needs no system fonts.
+//! detrimental points in red; the comparison with the paper's Table 3 as a grid of cells
+//! coloured by agreement. The SVG backend needs no system fonts.
 
+use crate::paper::{Agreement, Comparison, ours_text, paper_text};
 use feedfreq_stats::MeanCurve;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// One L's mean curve on a figure.
@@ -338,9 +341,192 @@ pub fn complexity(path: &Path, labels: &[String], series: &[ComplexitySeries]) -
     root.present().map_err(&e)
 }
 
+fn agreement_colour(a: Agreement) -> RGBColor {
+    match a {
+        Agreement::SameSign => RGBColor(76, 175, 80),
+        Agreement::NeitherSignificant => RGBColor(200, 230, 201),
+        Agreement::OnlyPaper => RGBColor(255, 204, 128),
+        Agreement::OnlyOurs => RGBColor(144, 202, 249),
+        Agreement::OppositeSign => RGBColor(229, 57, 53),
+        Agreement::NotReached => RGBColor(210, 210, 210),
+    }
+}
+
+/// The comparison with the paper's Table 3 as a grid: one row per condition and threshold, one
+/// column per L, each cell coloured by its [`Agreement`] and holding our effect (top) and the
+/// paper's (bottom), as in `<spec>-vs-paper.md`.
+pub fn agreement(path: &Path, title: &str, comparison: &Comparison) -> PlotResult {
+    const LABEL_W: i32 = 130;
+    const CELL_W: i32 = 92;
+    const CELL_H: i32 = 38;
+    const TOP: i32 = 70;
+    const LEGEND_H: i32 = 60;
+    const GAP: i32 = 8; // between conditions
+    let columns: Vec<&str> = comparison.rows[0]
+        .cells
+        .iter()
+        .map(|c| c.label.as_str())
+        .collect();
+    let conditions = comparison.counts().len() as i32;
+    let n_rows = comparison.rows.len() as i32;
+    let width = 20 + LABEL_W + CELL_W * columns.len() as i32;
+    let height = TOP + n_rows * CELL_H + (conditions - 1) * GAP + LEGEND_H;
+    let e = err(path);
+    let root = SVGBackend::new(path, (width as u32, height as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let centred = |size: u32| {
+        TextStyle::from(("sans-serif", size).into_font()).pos(Pos::new(HPos::Center, VPos::Center))
+    };
+    let left = |size: u32| {
+        TextStyle::from(("sans-serif", size).into_font()).pos(Pos::new(HPos::Left, VPos::Center))
+    };
+    root.draw(&Text::new(title.to_owned(), (width / 2, 16), centred(18)))
+        .map_err(&e)?;
+    root.draw(&Text::new(
+        "each cell: ours (top) / the paper's (bottom), difference of means against L = 0 in points; ◆ p < 0.05, ★ p < 0.001".to_owned(),
+        (width / 2, 36),
+        centred(12),
+    ))
+    .map_err(&e)?;
+    let x0 = 10 + LABEL_W;
+    for (j, c) in columns.iter().enumerate() {
+        let x = x0 + j as i32 * CELL_W + CELL_W / 2;
+        root.draw(&Text::new(format!("L = {c}"), (x, TOP - 12), centred(13)))
+            .map_err(&e)?;
+    }
+    let mut y = TOP;
+    let mut previous: Option<&str> = None;
+    for row in &comparison.rows {
+        if previous.is_some_and(|p| p != row.condition) {
+            y += GAP;
+        }
+        previous = Some(&row.condition);
+        let threshold = match row.threshold.label().as_str() {
+            "best" => "best".to_owned(),
+            t => format!("{t} %"),
+        };
+        root.draw(&Text::new(
+            format!("{}  {threshold}", row.condition),
+            (10, y + CELL_H / 2),
+            left(14),
+        ))
+        .map_err(&e)?;
+        for (j, cell) in row.cells.iter().enumerate() {
+            let x = x0 + j as i32 * CELL_W;
+            root.draw(&Rectangle::new(
+                [(x, y), (x + CELL_W, y + CELL_H)],
+                agreement_colour(cell.agreement).filled(),
+            ))
+            .map_err(&e)?;
+            root.draw(&Rectangle::new(
+                [(x, y), (x + CELL_W, y + CELL_H)],
+                WHITE.stroke_width(1),
+            ))
+            .map_err(&e)?;
+            let ours = cell.ours.as_ref().map_or("not reached".into(), ours_text);
+            root.draw(&Text::new(ours, (x + CELL_W / 2, y + 12), centred(12)))
+                .map_err(&e)?;
+            root.draw(&Text::new(
+                paper_text(cell.paper),
+                (x + CELL_W / 2, y + CELL_H - 11),
+                centred(12),
+            ))
+            .map_err(&e)?;
+        }
+        y += CELL_H;
+    }
+    // Legend: the six categories, three per line.
+    y += 14;
+    for (k, a) in Agreement::ALL.iter().enumerate() {
+        let x = 10 + (k as i32 % 3) * ((width - 20) / 3);
+        let ly = y + (k as i32 / 3) * 22;
+        root.draw(&Rectangle::new(
+            [(x, ly - 7), (x + 14, ly + 7)],
+            agreement_colour(*a).filled(),
+        ))
+        .map_err(&e)?;
+        root.draw(&Text::new(a.title().to_owned(), (x + 20, ly), left(12)))
+            .map_err(&e)?;
+    }
+    root.present().map_err(&e)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn agreement_grid_has_a_coloured_cell_per_compared_cell() {
+        use crate::paper::{ComparedCell, ComparedRow, PaperCell};
+        use feedfreq_stats::effect_table::Cell;
+        use feedfreq_stats::threshold::Threshold;
+        let ours = |effect_pp: f64, p_value: f64| Cell {
+            label: "0.5".into(),
+            effect_pp,
+            p_value,
+        };
+        let compared = |ours: Option<Cell>, paper: Option<f64>| {
+            let paper = paper.map(|effect_pp| PaperCell {
+                effect_pp,
+                level: crate::paper::Level::Highly,
+            });
+            ComparedCell {
+                label: "0.5".into(),
+                agreement: Agreement::of(ours.as_ref(), paper),
+                ours,
+                paper,
+            }
+        };
+        let comparison = Comparison {
+            rows: vec![
+                ComparedRow {
+                    condition: "nao2".into(),
+                    threshold: Threshold::Rate(0.1),
+                    cells: vec![compared(Some(ours(-20.0, 1e-4)), Some(-21.43))],
+                },
+                ComparedRow {
+                    condition: "kuka2".into(),
+                    threshold: Threshold::Best,
+                    cells: vec![compared(Some(ours(2.5, 1e-4)), Some(-4.0))],
+                },
+                ComparedRow {
+                    condition: "kuka2".into(),
+                    threshold: Threshold::Rate(0.2),
+                    cells: vec![compared(None, None)],
+                },
+            ],
+        };
+        let path =
+            std::env::temp_dir().join(format!("feedfreq-agreement-{}.svg", std::process::id()));
+        agreement(&path, "test", &comparison).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        // Background, a fill and a border per cell, a swatch per agreement category.
+        assert_eq!(
+            svg.matches("<rect").count(),
+            1 + 2 * 3 + Agreement::ALL.len()
+        );
+        let fill = |a: Agreement| {
+            let RGBColor(r, g, b) = agreement_colour(a);
+            format!("fill=\"#{r:02X}{g:02X}{b:02X}\"")
+        };
+        // Each category's colour appears once in the legend, and once more per cell of it.
+        assert_eq!(svg.matches(&fill(Agreement::SameSign)).count(), 2);
+        assert_eq!(svg.matches(&fill(Agreement::OppositeSign)).count(), 2);
+        assert_eq!(svg.matches(&fill(Agreement::NotReached)).count(), 2);
+        assert_eq!(svg.matches(&fill(Agreement::OnlyOurs)).count(), 1);
+        for text in [
+            "nao2  10 %",
+            "kuka2  best",
+            "kuka2  20 %",
+            "-20.00★",
+            "+2.50★",
+            "-4.00★",
+            "not reached",
+        ] {
+            assert!(svg.contains(text), "{text} missing");
+        }
+    }
 
     #[test]
     fn log_axes_have_ticks_in_every_decade() {
