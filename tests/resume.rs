@@ -1,5 +1,6 @@
-//! A grid killed mid-way resumes and ends with the same files as an uninterrupted run, and the
-//! files do not depend on the number of threads.
+//! A grid killed mid-way resumes and ends with the same files as an uninterrupted run (and
+//! `--status` on the half-done folder counts its runs without touching it), and the files do
+//! not depend on the number of threads.
 
 mod common;
 use common::*;
@@ -66,6 +67,18 @@ fn killed_grid_resumes_to_identical_files() {
         partial < 30,
         "killed too late to test resuming ({partial} of 30 runs)"
     );
+    // `--status` says where the grid stands and touches nothing.
+    let before = files(&b);
+    let out = run_ok(reproduce("2", &b).arg("--status"));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains(&format!(
+            ": 30 runs, {partial} finished, 0 in shared-runs (taken, not trained), {} to train",
+            30 - partial
+        )),
+        "{stdout}"
+    );
+    assert!(files(&b) == before, "--status changed the results folder");
     let out = run_ok(&mut reproduce("2", &b));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(

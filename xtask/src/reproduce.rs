@@ -4,7 +4,7 @@ use crate::{paths, table1, table2};
 use anyhow::{Context, Result, bail};
 use feedfreq_bench_harness::analysis;
 use feedfreq_bench_harness::grid::Shard;
-use feedfreq_bench_harness::runner::{GridOptions, run_grid};
+use feedfreq_bench_harness::runner::{self, GridOptions, run_grid};
 use feedfreq_bench_harness::spec::{Kind, Scale, Spec};
 use feedfreq_bench_harness::store::{Store, write_atomic};
 use std::io::IsTerminal;
@@ -32,6 +32,10 @@ pub struct ReproduceArgs {
     /// (`results/shared-runs/`).
     #[arg(long)]
     no_reuse: bool,
+    /// Only say what the command would do: per condition and L, the runs finished, those it
+    /// would take from `shared-runs/`, and those it would train. Trains and writes nothing.
+    #[arg(long)]
+    status: bool,
     /// Results folder (relative paths are relative to the workspace root).
     #[arg(long, default_value = "results")]
     results: PathBuf,
@@ -120,6 +124,9 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
         Scale::Paper
     };
     let spec = Spec::load(path, scale, &paths::root())?;
+    if args.status {
+        return status(&spec, args, results);
+    }
     if !spec.kind.trains() {
         // Tables 1 and 2 train nothing: no store, no scale, no grid.
         let dir = results.join(&spec.name);
@@ -196,6 +203,53 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
         println!("{}", cmp.summary());
     }
     Written(outputs.files).report();
+    Ok(())
+}
+
+/// `--status`: what the grid would do, read off the results folder without touching it.
+fn status(spec: &Spec, args: &ReproduceArgs, results: &Path) -> Result<()> {
+    if !spec.kind.trains() {
+        println!("{}: trains nothing (writes its table when run)", spec.name);
+        return Ok(());
+    }
+    let (store, other) = Store::peek(results, spec)?;
+    let mut runs = feedfreq_bench_harness::grid::expand(spec);
+    if let Some(shard) = args.shard {
+        runs = shard.select(&runs);
+    }
+    let groups = runner::grid_status(&store, other.is_some(), spec, &runs);
+    let sum = |f: fn(&runner::GroupStatus) -> usize| groups.iter().map(f).sum::<usize>();
+    println!(
+        "{} ({} scale) -> {}: {} runs, {} finished, {} in shared-runs (taken{}), {} to train",
+        spec.name,
+        spec.scale.name(),
+        store.dir().display(),
+        runs.len(),
+        sum(|g| g.finished),
+        sum(|g| g.shared),
+        if args.no_reuse {
+            " only without --no-reuse"
+        } else {
+            ", not trained"
+        },
+        sum(|g| g.to_train),
+    );
+    if let Some(found) = other {
+        println!(
+            "  the folder holds another spec's results (hash {found}, this spec {}): the command \
+             refuses to run until --fresh, which keeps them under a new name",
+            store.spec_hash()
+        );
+    }
+    for g in groups
+        .iter()
+        .filter(|g| g.finished < g.shared + g.finished + g.to_train)
+    {
+        println!(
+            "  {} L={}: {} finished, {} shared, {} to train",
+            g.condition, g.schedule, g.finished, g.shared, g.to_train
+        );
+    }
     Ok(())
 }
 

@@ -119,6 +119,47 @@ pub fn run_hash(spec: &Spec, key: &RunKey) -> String {
     fingerprint(&serde_json::to_string(&identity).expect("identity serialises"))
 }
 
+/// Where one condition and schedule of a grid stands.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct GroupStatus {
+    pub condition: String,
+    pub schedule: String,
+    /// Saved in this spec's folder.
+    pub finished: usize,
+    /// Not in the folder, but saved by another spec under the same run hash: taken, not trained.
+    pub shared: usize,
+    /// Would be trained.
+    pub to_train: usize,
+}
+
+/// What [`run_grid`] would do with `runs` of `spec`, per condition and schedule in grid order,
+/// found without training, writing or reading a run file. `stale` is true when the folder
+/// holds another spec's results (see [`Store::peek`]): its files then count for nothing.
+pub fn grid_status(store: &Store, stale: bool, spec: &Spec, runs: &[RunKey]) -> Vec<GroupStatus> {
+    let mut groups: Vec<GroupStatus> = Vec::new();
+    for key in runs {
+        let same = groups
+            .last()
+            .is_some_and(|g| g.condition == key.condition && g.schedule == key.schedule);
+        if !same {
+            groups.push(GroupStatus {
+                condition: key.condition.clone(),
+                schedule: key.schedule.clone(),
+                ..GroupStatus::default()
+            });
+        }
+        let g = groups.last_mut().expect("pushed above");
+        if !stale && store.is_finished(key) {
+            g.finished += 1;
+        } else if store.is_shared(&run_hash(spec, key)) {
+            g.shared += 1;
+        } else {
+            g.to_train += 1;
+        }
+    }
+    groups
+}
+
 /// Runs every pending run of `spec` (or of its shard) and saves each as it finishes.
 pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<GridReport, GridError> {
     let mut runs = expand(spec);
@@ -374,6 +415,59 @@ mod tests {
             // L = 0 corrects nothing: the same run, shared.
             assert_eq!(run_hash(&charged, &key("0")), run_hash(&plain, &key("0")));
         }
+    }
+
+    #[test]
+    fn status_counts_finished_shared_and_pending_runs_without_writing() {
+        let root = std::env::temp_dir().join(format!("feedfreq-status-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let fig = spec("experiments/fig-nao2.toml");
+        let runs = expand(&fig);
+        // Nothing there yet: peeking creates nothing, every run is to train.
+        let (store, stale) = Store::peek(&root, &fig).unwrap();
+        assert_eq!(stale, None);
+        let status = grid_status(&store, false, &fig, &runs);
+        assert!(!root.exists());
+        assert_eq!(status.len(), 11);
+        assert!(
+            status
+                .iter()
+                .all(|g| g.to_train == 20 && g.finished + g.shared == 0)
+        );
+        // Seed 1 of L = 0 finished here, seed 2 saved by another spec.
+        let store = Store::open(&root, &fig, false).unwrap();
+        let seed = |n: u64| RunKey {
+            condition: "nao2".into(),
+            schedule: "0".into(),
+            seed: n,
+        };
+        std::fs::create_dir_all(store.path(&seed(1)).parent().unwrap()).unwrap();
+        std::fs::write(store.path(&seed(1)), "{}").unwrap();
+        std::fs::create_dir_all(root.join("shared-runs")).unwrap();
+        let shared = root.join(format!("shared-runs/{}.json", run_hash(&fig, &seed(2))));
+        std::fs::write(shared, "{}").unwrap();
+        let (store, stale) = Store::peek(&root, &fig).unwrap();
+        assert_eq!(stale, None);
+        let status = grid_status(&store, false, &fig, &runs);
+        assert_eq!(
+            status[0],
+            GroupStatus {
+                condition: "nao2".into(),
+                schedule: "0".into(),
+                finished: 1,
+                shared: 1,
+                to_train: 18
+            }
+        );
+        assert!(status[1..].iter().all(|g| g.to_train == 20));
+        // Another spec under the same name: its files are not this spec's runs.
+        let mut changed = fig.clone();
+        changed.epochs += 1;
+        let (store, stale) = Store::peek(&root, &changed).unwrap();
+        assert_eq!(stale.as_deref(), Some(fig.hash().as_str()));
+        let status = grid_status(&store, true, &changed, &expand(&changed));
+        assert_eq!((status[0].finished, status[0].to_train), (0, 20));
+        std::fs::remove_dir_all(&root).unwrap();
     }
 
     #[test]

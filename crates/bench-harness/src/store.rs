@@ -88,30 +88,52 @@ pub struct Store {
 }
 
 impl Store {
+    /// `results_root/<spec>/<scale>` for `spec` without creating or changing anything, and the
+    /// spec hash its manifest names if that is another spec's (whose files are then not this
+    /// spec's runs). For looking at what a grid would do.
+    pub fn peek(results_root: &Path, spec: &Spec) -> Result<(Store, Option<String>), StoreError> {
+        let dir = results_root.join(&spec.name).join(spec.scale.name());
+        let hash = spec.hash();
+        let other = Self::manifest_hash(&dir)?.filter(|found| *found != hash);
+        let store = Store {
+            dir,
+            shared: results_root.join("shared-runs"),
+            spec: spec.name.clone(),
+            hash,
+        };
+        Ok((store, other))
+    }
+
+    /// The spec hash in `dir`'s manifest, if it has one.
+    fn manifest_hash(dir: &Path) -> Result<Option<String>, StoreError> {
+        let manifest_path = dir.join("manifest.json");
+        if !manifest_path.exists() {
+            return Ok(None);
+        }
+        let text = std::fs::read_to_string(&manifest_path).map_err(|e| io(&manifest_path, e))?;
+        let found: Manifest = serde_json::from_str(&text).map_err(|e| io(&manifest_path, e))?;
+        Ok(Some(found.spec_hash))
+    }
+
     /// Opens (creating if needed) `results_root/<spec>/<scale>` for `spec`.
     pub fn open(results_root: &Path, spec: &Spec, fresh: bool) -> Result<Store, StoreError> {
         let dir = results_root.join(&spec.name).join(spec.scale.name());
         let hash = spec.hash();
         let manifest_path = dir.join("manifest.json");
-        if manifest_path.exists() {
-            let text =
-                std::fs::read_to_string(&manifest_path).map_err(|e| io(&manifest_path, e))?;
-            let found: Manifest = serde_json::from_str(&text).map_err(|e| io(&manifest_path, e))?;
-            if found.spec_hash != hash {
-                if !fresh {
-                    return Err(StoreError::Mismatch {
-                        dir: dir.display().to_string(),
-                        found: found.spec_hash,
-                        expected: hash,
-                    });
-                }
-                let secs = std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .map_or(0, |d| d.as_secs());
-                let kept = PathBuf::from(format!("{}.replaced-{secs}", dir.display()));
-                std::fs::rename(&dir, &kept).map_err(|e| io(&dir, e))?;
-                eprintln!("kept the previous results as {}", kept.display());
+        if let Some(found) = Self::manifest_hash(&dir)?.filter(|found| *found != hash) {
+            if !fresh {
+                return Err(StoreError::Mismatch {
+                    dir: dir.display().to_string(),
+                    found,
+                    expected: hash,
+                });
             }
+            let secs = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs());
+            let kept = PathBuf::from(format!("{}.replaced-{secs}", dir.display()));
+            std::fs::rename(&dir, &kept).map_err(|e| io(&dir, e))?;
+            eprintln!("kept the previous results as {}", kept.display());
         }
         let manifest = Manifest {
             spec: spec.name.clone(),
@@ -165,6 +187,11 @@ impl Store {
     pub fn save(&self, record: &RunRecord) -> Result<(), StoreError> {
         let text = serde_json::to_string(record).expect("record serialises");
         write_atomic(&self.path(&record.key), text.as_bytes())
+    }
+
+    /// Whether some spec saved the run with hash `run_hash`.
+    pub fn is_shared(&self, run_hash: &str) -> bool {
+        self.shared_path(run_hash).exists()
     }
 
     /// The run with hash `run_hash` as saved by any spec, if there is one.
