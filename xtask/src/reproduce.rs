@@ -15,7 +15,7 @@ pub struct ReproduceArgs {
     /// A spec name in experiments/ (`table1`, `table2`, `table3`, `fig-nao2`, ...), `all`, or a
     /// path to a spec file.
     target: String,
-    /// `paper`: the spec as written; `quick`: the reduction its [quick] table declares.
+    /// `paper`: the spec as written; `quick`: the reduction its `[quick]` table declares.
     #[arg(long, default_value = "paper", value_parser = ["paper", "quick"])]
     scale: String,
     /// Worker threads (default: all cores).

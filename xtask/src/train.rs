@@ -27,10 +27,10 @@ pub struct TrainArgs {
     /// Also evaluate on the validation set each epoch.
     #[arg(long)]
     validation: bool,
-    /// Hyperparameter file (default: experiments/hyperparams/<condition>.toml).
+    /// Hyperparameter file (default: `experiments/hyperparams/<condition>.toml`).
     #[arg(long)]
     hyperparams: Option<PathBuf>,
-    /// CSV output (default: results/train/<condition>-L<L>-seed<seed>.csv).
+    /// CSV output (default: `results/train/<condition>-L<L>-seed<seed>.csv`).
     #[arg(long)]
     out: Option<PathBuf>,
 }

@@ -1,8 +1,8 @@
 //! Hidden-layer activations, as PyTorch 1.10 defines them (`nn.ReLU`, `nn.SELU`, `nn.Softplus`).
 //!
-//! Softplus `log(1 + e^z)` and its derivative `e^z / (1 + e^z)` use [`exp`] and [`ln_1p`] below,
+//! Softplus `log(1 + e^z)` and its derivative `e^z / (1 + e^z)` use `exp` and `ln_1p` below,
 //! written in plain f32 arithmetic (no libm calls, no branches) so that the layer loops
-//! [`apply_layer`] and [`scale_by_derivative`] vectorise, and every vector width gives the same
+//! [`apply_layer()`] and [`scale_by_derivative()`] vectorise, and every vector width gives the same
 //! bits (see [`crate::simd`]). Both stay within 2 ulp of the correctly rounded value (tested
 //! against f64 over the whole range softplus uses). libm's `log1pf` and `expf` were 11 % of a
 //! KUKA 7 DoF training step, whose critic is a Softplus network (`docs/PERFORMANCE.md`).

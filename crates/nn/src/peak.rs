@@ -9,7 +9,7 @@ use std::time::Instant;
 const CHAINS: usize = 16;
 
 /// Peak FLOP/s of one core (an FMA counts 2), best of `repeats` timings of `iterations`
-/// iterations of [`CHAINS`] independent vector FMAs, and the vector unit used.
+/// iterations of `CHAINS` (16) independent vector FMAs, and the vector unit used.
 pub fn peak_fma_flops(iterations: u64, repeats: u32) -> (Isa, f64) {
     let isa = widest();
     let mut best = 0.0f64;

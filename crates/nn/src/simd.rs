@@ -1,6 +1,6 @@
 //! Runtime choice of the widest vector unit for the hot loops, with a bit-identical result.
 //!
-//! [`multiversion!`] compiles one loop body three times: for the x86-64 baseline (SSE2), with
+//! `multiversion!` compiles one loop body three times: for the x86-64 baseline (SSE2), with
 //! AVX2 + FMA, and with AVX-512; each call runs the widest the CPU supports. The body is the same
 //! Rust code and Rust never contracts `a * b + c` into a fused multiply-add, so every version
 //! performs the same IEEE operations in the same order: results are bit-identical across
