@@ -230,3 +230,19 @@ kuka2 = "{}"
     assert!(results.join("explode/paper/kuka2/L0/seed1.json").exists());
     assert!(!results.join("explode/paper/nao2/L0/seed1.json").exists());
 }
+
+#[test]
+fn a_reader_that_stops_reading_ends_the_command_without_a_panic() {
+    // As `cargo xtask reproduce table3 --status | head -1` does: the read end closes first.
+    let mut child = xtask()
+        .args(["reproduce", "table3", "--status", "--results"])
+        .arg(Scratch::new("pipe").path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

@@ -43,7 +43,21 @@ enum Command {
     Bless,
 }
 
+/// A reader that stops reading (`cargo xtask reproduce table3 --status | head`) ends the command
+/// quietly, as it ends any Unix tool, instead of with a "failed printing to stdout" panic: Rust
+/// programs ignore SIGPIPE unless told otherwise.
+#[cfg(unix)]
+fn end_quietly_on_closed_pipe() {
+    // SAFETY: runs first in `main`, before any other thread exists, and only restores the
+    // default disposition of one signal.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    end_quietly_on_closed_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Reproduce(args) => reproduce::run(&args),
