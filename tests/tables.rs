@@ -86,6 +86,7 @@ nao2 = [90]
             "mean_curves.csv",
             "tiny-a-evolution.svg",
             "tiny-b-thresholded.svg",
+            "tiny-divergence.md",
             "tiny-vs-paper.md",
             "tiny-vs-paper.svg",
             "tiny.csv",

@@ -1,5 +1,6 @@
 //! From stored runs to the paper's artefacts: learning curves per L, the Table 3 effect sizes,
-//! figures, schedule areas and relative task complexity.
+//! figures, schedule areas and relative task complexity; beside each effect table the late
+//! divergence per L (`<spec>-divergence.md`).
 //!
 //! Curves are the per-epoch test evaluations (the untrained evaluation is kept in each run file
 //! but, as in the paper, not part of the curves).
@@ -9,8 +10,8 @@ use crate::plot::{self, CurveSeries, ThresholdSeries};
 use crate::spec::{Kind, Output, Spec, axis_note, axis_title};
 use crate::store::{RunRecord, Store, StoreError, write_atomic};
 use feedfreq_stats::{
-    Curve, EffectTable, Group, MeanCurve, Outcome, StatsError, Summary, Threshold, rank_sum,
-    thresholded,
+    Curve, EffectTable, Group, MeanCurve, Outcome, StatsError, Summary, Threshold, divergence,
+    rank_sum, thresholded,
 };
 use feedfreq_teacher::StepCount;
 use std::fmt::Write as _;
@@ -180,9 +181,11 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
         Kind::EpisodeBounds | Kind::SearchSpace => {} // refused above
         Kind::EffectTable | Kind::Curves => {
             let mut table = EffectTable::default();
+            let mut late = Vec::new();
             for cr in &runs {
                 let groups = cr.curve_groups(spec.step_axis)?;
                 table.add_condition(&cr.condition, &groups, 0, &spec.thresholds[&cr.condition])?;
+                late.push((cr.condition.clone(), divergence::divergence(&groups, 0)?));
                 if spec.kind == Kind::Curves {
                     figures(spec, cr, &groups, &dir, &mut out)?;
                 }
@@ -194,6 +197,10 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
             out.write(dir.join(format!("{}.md", spec.name)), &md)?;
             out.write(dir.join(format!("{}.csv", spec.name)), &table.to_csv())?;
             out.write(dir.join(format!("{}.tex", spec.name)), &table.to_latex())?;
+            out.write(
+                dir.join(format!("{}-divergence.md", spec.name)),
+                &divergence::to_markdown(&late),
+            )?;
             let comparison = crate::paper::compare(&table);
             if let Some(cmp) = &comparison {
                 let md = cmp.to_markdown();

@@ -1,6 +1,6 @@
 //! Statistics of Harnack et al. (2022): two-sample rank tests, summaries, and the paper's
 //! time-thresholded failure-rate analysis of learning curves behind its Table 3 (Methods,
-//! "Performance Metrics").
+//! "Performance Metrics"), and the per-agent late divergence its Discussion describes.
 //!
 //! ```
 //! let r = feedfreq_stats::rank_sum(&[0.10, 0.12, 0.08], &[0.30, 0.25, 0.28]).unwrap();
@@ -10,6 +10,7 @@
 //! Invariants: empty samples and non-finite values are errors, never panics; p-values lie in
 //! [0, 1]; nothing here depends on the rest of the workspace.
 
+pub mod divergence;
 pub mod effect_table;
 pub mod learning_curve;
 pub mod rank_sum;
