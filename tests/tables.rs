@@ -1,10 +1,11 @@
 //! Tables 1 and 2 come from specs too: `reproduce table2` writes what `experiments/table2.toml`
 //! asks for, and a copied spec with other `outputs` or another hyperparameter file changes the
-//! files and the table accordingly.
+//! files and the table accordingly. A grid still running can be analysed as far as it got
+//! (`--partial`).
 
 mod common;
 
-use common::{Scratch, reproduce};
+use common::{Scratch, reproduce, xtask};
 use std::path::Path;
 
 #[test]
@@ -108,5 +109,65 @@ nao2 = [90]
     assert!(
         svg.contains("nao2  best") && svg.contains("-4.00★") && svg.contains("L = 0.5"),
         "{svg}"
+    );
+}
+
+#[test]
+fn a_partial_analysis_takes_the_finished_runs_and_leaves_the_full_one_alone() {
+    let scratch = Scratch::new("partial");
+    let results = scratch.path().join("results");
+    let spec = scratch.path().join("part.toml");
+    std::fs::write(
+        &spec,
+        r#"
+name = "part"
+kind = "curves"
+conditions = ["nao2"]
+ask_likelihoods = [0.0, 0.5, 0.99]
+seeds = 3
+epochs = 2
+outputs = ["markdown"]
+[thresholds]
+nao2 = [90]
+"#,
+    )
+    .unwrap();
+    reproduce(&spec, &results, &[]);
+    let dir = results.join("part/paper");
+    let full = std::fs::read_to_string(dir.join("part.md")).unwrap();
+    // As if the grid were still running: L = 0.99 has one seed left, L = 0.5 two.
+    for run in ["L0.99/seed1", "L0.99/seed2", "L0.5/seed3"] {
+        std::fs::remove_file(dir.join(format!("nao2/{run}.json"))).unwrap();
+    }
+    let out = reproduce(&spec, &results, &["--partial"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("5 of 9 runs finished and analysed; left out (fewer than 2 finished seeds somewhere): L = 0.99"),
+        "{stderr}"
+    );
+    let partial = std::fs::read_to_string(dir.join("partial/part.md")).unwrap();
+    assert!(
+        partial.contains("| L = 0.5 |") && !partial.contains("0.99"),
+        "{partial}"
+    );
+    assert_eq!(std::fs::read_to_string(dir.join("part.md")).unwrap(), full);
+    // Nothing was trained: the removed runs are still missing.
+    assert!(!dir.join("nao2/L0.5/seed3.json").exists());
+    // Without two baseline runs there is nothing to compare with.
+    for run in ["L0/seed1", "L0/seed2"] {
+        std::fs::remove_file(dir.join(format!("nao2/{run}.json"))).unwrap();
+    }
+    let out = xtask()
+        .args(["reproduce", "--partial", "--results"])
+        .arg(&results)
+        .arg(&spec)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success()
+            && stderr.contains("needs at least 2 finished runs of the baseline L = 0")
+            && !stderr.contains("panicked"),
+        "{stderr}"
     );
 }

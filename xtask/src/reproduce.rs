@@ -36,6 +36,11 @@ pub struct ReproduceArgs {
     /// would take from `shared-runs/`, and those it would train. Trains and writes nothing.
     #[arg(long)]
     status: bool,
+    /// Trains nothing: analyses the runs finished so far (every L with at least two finished
+    /// seeds in every condition) into `<results>/<spec>/<scale>/partial/`, for a look at a grid
+    /// that is still running. Effect-table and curves specs.
+    #[arg(long, conflicts_with_all = ["status", "fresh", "shard"])]
+    partial: bool,
     /// Results folder (relative paths are relative to the workspace root).
     #[arg(long, default_value = "results")]
     results: PathBuf,
@@ -127,6 +132,9 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
     if args.status {
         return status(&spec, args, results);
     }
+    if args.partial {
+        return partial(&spec, results);
+    }
     if !spec.kind.trains() {
         // Tables 1 and 2 train nothing: no store, no scale, no grid.
         let dir = results.join(&spec.name);
@@ -193,6 +201,12 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
         }
     }
     let outputs = analysis::analyse(&spec, &store).context("analysis")?;
+    print_analysis(&spec, &outputs);
+    Ok(())
+}
+
+/// Prints an analysis' table and comparison with the paper, and where its files went.
+fn print_analysis(spec: &Spec, outputs: &analysis::Outputs) {
     if let Some(table) = &outputs.table {
         if let Some(note) = feedfreq_bench_harness::spec::axis_note(spec.step_axis) {
             println!("{note}");
@@ -202,7 +216,45 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
     if let Some(cmp) = &outputs.comparison {
         println!("{}", cmp.summary());
     }
-    Written(outputs.files).report();
+    for f in &outputs.files {
+        eprintln!("wrote {}", f.display());
+    }
+}
+
+/// `--partial`: the analysis of the runs finished so far, beside the full one's folder.
+fn partial(spec: &Spec, results: &Path) -> Result<()> {
+    if !spec.kind.trains() {
+        bail!(
+            "{}: trains nothing, so there is nothing partial to analyse",
+            spec.name
+        );
+    }
+    let (store, other) = Store::peek(results, spec)?;
+    if let Some(found) = other {
+        bail!(
+            "{} holds another spec's results (hash {found}, this spec {}): nothing of this spec to analyse",
+            store.dir().display(),
+            store.spec_hash()
+        );
+    }
+    let (outputs, info) = analysis::analyse_partial(spec, &store).context("partial analysis")?;
+    eprintln!(
+        "partial analysis of {} ({} scale): {} of {} runs finished and analysed{}",
+        spec.name,
+        spec.scale.name(),
+        info.analysed,
+        info.total,
+        if info.dropped.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; left out (fewer than {} finished seeds somewhere): L = {}",
+                analysis::PARTIAL_MIN_SEEDS,
+                info.dropped.join(", ")
+            )
+        }
+    );
+    print_analysis(spec, &outputs);
     Ok(())
 }
 

@@ -5,7 +5,7 @@
 //! Curves are the per-epoch test evaluations (the untrained evaluation is kept in each run file
 //! but, as in the paper, not part of the curves).
 
-use crate::grid::expand;
+use crate::grid::{RunKey, expand};
 use crate::plot::{self, CurveSeries, ThresholdSeries};
 use crate::spec::{Kind, Output, Spec, axis_note, axis_title};
 use crate::store::{RunRecord, Store, StoreError, write_atomic};
@@ -37,6 +37,8 @@ pub enum AnalysisError {
     Plot(String),
     #[error("kind {0} trains nothing, so there are no runs to analyse")]
     NoRuns(String),
+    #[error("a partial analysis {0}")]
+    Partial(String),
 }
 
 /// One condition's runs, grouped by schedule in spec order.
@@ -152,8 +154,101 @@ pub fn analyse(spec: &Spec, store: &Store) -> Result<Outputs, AnalysisError> {
     if !spec.kind.trains() {
         return Err(AnalysisError::NoRuns(format!("{:?}", spec.kind)));
     }
-    let runs = load(spec, store)?;
-    let dir = store.dir().to_path_buf();
+    analyse_runs(spec, load(spec, store)?, store.dir().to_path_buf())
+}
+
+/// What a partial analysis left out.
+#[derive(Debug, Default)]
+pub struct Partial {
+    /// Finished runs analysed, of the grid's total.
+    pub analysed: usize,
+    pub total: usize,
+    /// Schedules left out because some condition has fewer than [`PARTIAL_MIN_SEEDS`] of them.
+    pub dropped: Vec<String>,
+}
+
+/// Finished seeds a schedule needs, in every condition, to be part of a partial analysis.
+pub const PARTIAL_MIN_SEEDS: usize = 2;
+
+/// The analysis of the runs finished so far, for a look at a grid that is still running: the
+/// same tables and figures, written to `<store>/partial/` (never where the full analysis goes,
+/// and never read by `fig-complexity`), over the finished seeds of every schedule that has at
+/// least [`PARTIAL_MIN_SEEDS`] of them in every condition. The baseline (the first schedule)
+/// must be among them. Effect-table and curves specs only.
+pub fn analyse_partial(spec: &Spec, store: &Store) -> Result<(Outputs, Partial), AnalysisError> {
+    if !matches!(spec.kind, Kind::EffectTable | Kind::Curves) {
+        return Err(AnalysisError::Partial(format!(
+            "is for effect-table and curves specs; {} is {:?}",
+            spec.name, spec.kind
+        )));
+    }
+    let keys = expand(spec);
+    let mut info = Partial {
+        total: keys.len(),
+        ..Partial::default()
+    };
+    let finished = |c: &str, label: &str| -> Vec<&RunKey> {
+        keys.iter()
+            .filter(|k| k.condition == c && k.schedule == label && store.is_finished(k))
+            .collect()
+    };
+    let kept: Vec<&str> = spec
+        .schedules
+        .iter()
+        .map(|s| s.label.as_str())
+        .filter(|label| {
+            spec.conditions
+                .iter()
+                .all(|c| finished(c, label).len() >= PARTIAL_MIN_SEEDS)
+        })
+        .collect();
+    info.dropped = spec
+        .schedules
+        .iter()
+        .map(|s| s.label.clone())
+        .filter(|l| !kept.contains(&l.as_str()))
+        .collect();
+    if kept.first().copied() != spec.schedules.first().map(|s| s.label.as_str()) {
+        return Err(AnalysisError::Partial(format!(
+            "needs at least {PARTIAL_MIN_SEEDS} finished runs of the baseline L = {} in every \
+             condition of {}",
+            spec.schedules[0].label,
+            store.dir().display()
+        )));
+    }
+    let mut runs = Vec::new();
+    for c in &spec.conditions {
+        let mut groups = Vec::new();
+        for label in &kept {
+            let mut records = Vec::new();
+            for k in finished(c, label) {
+                if let Some(r) = store.load(k)? {
+                    records.push(r);
+                }
+            }
+            info.analysed += records.len();
+            groups.push((label.to_string(), records));
+        }
+        runs.push(ConditionRuns {
+            condition: c.clone(),
+            groups,
+        });
+    }
+    let dir = store.dir().join("partial");
+    std::fs::create_dir_all(&dir).map_err(|e| {
+        AnalysisError::Store(StoreError::Io {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        })
+    })?;
+    Ok((analyse_runs(spec, runs, dir)?, info))
+}
+
+fn analyse_runs(
+    spec: &Spec,
+    runs: Vec<ConditionRuns>,
+    dir: PathBuf,
+) -> Result<Outputs, AnalysisError> {
     let mut out = Outputs {
         wanted: spec.outputs.clone(),
         ..Outputs::default()
