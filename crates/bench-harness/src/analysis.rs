@@ -187,9 +187,11 @@ pub fn analyse_partial(spec: &Spec, store: &Store) -> Result<(Outputs, Partial),
         total: keys.len(),
         ..Partial::default()
     };
+    let done: Vec<&RunKey> = keys.iter().filter(|k| store.is_finished(k)).collect();
     let finished = |c: &str, label: &str| -> Vec<&RunKey> {
-        keys.iter()
-            .filter(|k| k.condition == c && k.schedule == label && store.is_finished(k))
+        done.iter()
+            .copied()
+            .filter(|k| k.condition == c && k.schedule == label)
             .collect()
     };
     let kept: Vec<&str> = spec
