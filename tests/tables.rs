@@ -135,7 +135,27 @@ nao2 = [90]
     reproduce(&spec, &results, &[]);
     let dir = results.join("part/paper");
     let full = std::fs::read_to_string(dir.join("part.md")).unwrap();
+    // The same grid under another name finds every run in shared-runs, adopting none.
+    let twin = scratch.path().join("twin.toml");
+    let text = std::fs::read_to_string(&spec).unwrap();
+    std::fs::write(&twin, text.replace(r#"name = "part""#, r#"name = "twin""#)).unwrap();
+    let out = reproduce(&twin, &results, &["--partial"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("9 of 9 runs finished and analysed\n"),
+        "{stderr}"
+    );
+    let twin_dir: Vec<_> = std::fs::read_dir(results.join("twin/paper"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(twin_dir, ["partial"]);
+    assert_eq!(
+        std::fs::read_to_string(results.join("twin/paper/partial/twin.md")).unwrap(),
+        full
+    );
     // As if the grid were still running: L = 0.99 has one seed left, L = 0.5 two.
+    std::fs::remove_dir_all(results.join("shared-runs")).unwrap();
     for run in ["L0.99/seed1", "L0.99/seed2", "L0.5/seed3"] {
         std::fs::remove_file(dir.join(format!("nao2/{run}.json"))).unwrap();
     }

@@ -237,7 +237,7 @@ fn partial(spec: &Spec, results: &Path) -> Result<()> {
             store.spec_hash()
         );
     }
-    let (outputs, info) = analysis::analyse_partial(spec, &store).context("partial analysis")?;
+    let (outputs, info) = analysis::analyse_partial(spec, &store)?;
     eprintln!(
         "partial analysis of {} ({} scale): {} of {} runs finished and analysed{}",
         spec.name,

@@ -7,6 +7,7 @@
 
 use crate::grid::{RunKey, expand};
 use crate::plot::{self, CurveSeries, ThresholdSeries};
+use crate::runner::run_hash;
 use crate::spec::{Kind, Output, Spec, axis_note, axis_title};
 use crate::store::{RunRecord, Store, StoreError, write_atomic};
 use feedfreq_stats::{
@@ -170,8 +171,8 @@ pub struct Partial {
 /// Finished seeds a schedule needs, in every condition, to be part of a partial analysis.
 pub const PARTIAL_MIN_SEEDS: usize = 2;
 
-/// The analysis of the runs finished so far, for a look at a grid that is still running: the
-/// same tables and figures, written to `<store>/partial/` (never where the full analysis goes,
+/// The analysis of the runs finished so far (in the spec's folder or, not yet adopted, in
+/// `shared-runs/`), for a look at a grid that is still running: the same tables and figures, written to `<store>/partial/` (never where the full analysis goes,
 /// and never read by `fig-complexity`), over the finished seeds of every schedule that has at
 /// least [`PARTIAL_MIN_SEEDS`] of them in every condition. The baseline (the first schedule)
 /// must be among them. Effect-table and curves specs only.
@@ -187,7 +188,12 @@ pub fn analyse_partial(spec: &Spec, store: &Store) -> Result<(Outputs, Partial),
         total: keys.len(),
         ..Partial::default()
     };
-    let done: Vec<&RunKey> = keys.iter().filter(|k| store.is_finished(k)).collect();
+    // Finished here, or saved by another spec under the same run hash (table3 finds its runs
+    // in the fig-<condition> specs' before it has adopted them).
+    let done: Vec<&RunKey> = keys
+        .iter()
+        .filter(|k| store.is_finished(k) || store.is_shared(&run_hash(spec, k)))
+        .collect();
     let finished = |c: &str, label: &str| -> Vec<&RunKey> {
         done.iter()
             .copied()
@@ -224,9 +230,11 @@ pub fn analyse_partial(spec: &Spec, store: &Store) -> Result<(Outputs, Partial),
         for label in &kept {
             let mut records = Vec::new();
             for k in finished(c, label) {
-                if let Some(r) = store.load(k)? {
-                    records.push(r);
-                }
+                let record = match store.load(k)? {
+                    Some(r) => Some(r),
+                    None => store.shared(&run_hash(spec, k))?,
+                };
+                records.extend(record);
             }
             info.analysed += records.len();
             groups.push((label.to_string(), records));
