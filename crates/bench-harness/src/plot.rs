@@ -369,7 +369,8 @@ pub fn agreement(path: &Path, title: &str, comparison: &Comparison) -> PlotResul
         .collect();
     let conditions = comparison.counts().len() as i32;
     let n_rows = comparison.rows.len() as i32;
-    let width = 20 + LABEL_W + CELL_W * columns.len() as i32;
+    // Wide enough for the subtitle and the legend when only a few L are compared.
+    let width = (20 + LABEL_W + CELL_W * columns.len() as i32).max(800);
     let height = TOP + n_rows * CELL_H + (conditions - 1) * GAP + LEGEND_H;
     let e = err(path);
     let root = SVGBackend::new(path, (width as u32, height as u32)).into_drawing_area();
