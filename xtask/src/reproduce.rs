@@ -216,9 +216,7 @@ fn print_analysis(spec: &Spec, outputs: &analysis::Outputs) {
     if let Some(cmp) = &outputs.comparison {
         println!("{}", cmp.summary());
     }
-    for f in &outputs.files {
-        eprintln!("wrote {}", f.display());
-    }
+    report_written(&outputs.files);
 }
 
 /// `--partial`: the analysis of the runs finished so far, beside the full one's folder.
@@ -321,9 +319,14 @@ impl Written {
 
     /// Prints where each file went.
     pub fn report(&self) {
-        for f in &self.0 {
-            eprintln!("wrote {}", f.display());
-        }
+        report_written(&self.0);
+    }
+}
+
+/// Prints where each written file went.
+fn report_written(files: &[PathBuf]) {
+    for f in files {
+        eprintln!("wrote {}", f.display());
     }
 }
 

@@ -245,12 +245,8 @@ pub fn analyse_partial(spec: &Spec, store: &Store) -> Result<(Outputs, Partial),
         });
     }
     let dir = store.dir().join("partial");
-    std::fs::create_dir_all(&dir).map_err(|e| {
-        AnalysisError::Store(StoreError::Io {
-            path: dir.display().to_string(),
-            message: e.to_string(),
-        })
-    })?;
+    // The SVG backend does not create folders; the text outputs would.
+    std::fs::create_dir_all(&dir).map_err(|e| crate::store::io(&dir, e))?;
     Ok((analyse_runs(spec, runs, dir)?, info))
 }
 

@@ -6,7 +6,8 @@
 //! threads, longest first, and saves each through [`store::Store`] (atomic writes, spec hash,
 //! resume); then
 //! [`analysis::analyse`] turns the stored curves into the spec's outputs with `feedfreq-stats`
-//! and [`plot`]. [`tuning`] runs the paper's hyperparameter search (Table 2) on the same learner.
+//! and [`plot`] ([`analysis::analyse_partial`]: the runs finished so far, into `partial/`;
+//! [`runner::grid_status`]: what a grid would do, touching nothing). [`tuning`] runs the paper's hyperparameter search (Table 2) on the same learner.
 //!
 //! Invariants: a run's file depends only on the spec, its key and the build (never on the
 //! thread count or on other runs); a store never mixes results of two spec hashes; finished

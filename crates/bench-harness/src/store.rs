@@ -51,7 +51,7 @@ pub enum StoreError {
     },
 }
 
-fn io(path: &Path, e: impl std::fmt::Display) -> StoreError {
+pub(crate) fn io(path: &Path, e: impl std::fmt::Display) -> StoreError {
     StoreError::Io {
         path: path.display().to_string(),
         message: e.to_string(),

@@ -26,12 +26,16 @@ pub fn tail_len(len: usize) -> usize {
     ((len as f64 * TAIL_FRACTION).ceil() as usize).clamp(1, len.max(1))
 }
 
-/// One agent's rise after its best (a fraction, ≥ 0).
-pub fn late_rise(curve: &Curve) -> f64 {
+/// One agent's mean failure rate over the tail of its curve.
+pub fn tail_level(curve: &Curve) -> f64 {
     let fr = curve.failure_rate();
     let tail = &fr[fr.len() - tail_len(fr.len())..];
-    let level = tail.iter().sum::<f64>() / tail.len() as f64;
-    (level - curve.best()).max(0.0)
+    tail.iter().sum::<f64>() / tail.len() as f64
+}
+
+/// One agent's rise after its best (a fraction, ≥ 0).
+pub fn late_rise(curve: &Curve) -> f64 {
+    (tail_level(curve) - curve.best()).max(0.0)
 }
 
 /// One group's late divergence.
@@ -65,15 +69,7 @@ pub fn divergence(groups: &[Group], baseline: usize) -> Result<Vec<GroupDivergen
         .enumerate()
         .map(|(i, g)| {
             let r = rises(g);
-            let tails: Vec<f64> = g
-                .curves
-                .iter()
-                .map(|c| {
-                    let fr = c.failure_rate();
-                    let t = &fr[fr.len() - tail_len(fr.len())..];
-                    t.iter().sum::<f64>() / t.len() as f64
-                })
-                .collect();
+            let tails: Vec<f64> = g.curves.iter().map(tail_level).collect();
             let bests: Vec<f64> = g.curves.iter().map(Curve::best).collect();
             let rise = Summary::of(&r)?;
             let vs_baseline = if i == baseline {
