@@ -30,7 +30,6 @@ pub struct ThresholdSeries {
 
 type PlotResult = Result<(), String>;
 
-/// Label of a categorical x axis at integer positions 0, 1, …; nothing between them.
 /// 1, 2 and 5 times each power of ten from `low` up to 1: labels in every decade of a log axis.
 fn log_ticks(low: f64) -> Vec<f64> {
     let mut ticks = Vec::new();
@@ -54,6 +53,7 @@ fn tick_label(y: f64) -> String {
     format!("{rounded}")
 }
 
+/// Label of a categorical x axis at integer positions 0, 1, …; nothing between them.
 fn category_label(labels: &[String], x: f64) -> String {
     let i = x.round();
     if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() {
