@@ -3,7 +3,7 @@
 use crate::paths;
 use anyhow::{Context, Result, bail};
 use feedfreq_bench_harness::tuning::{self, Method, SearchConfig};
-use feedfreq_cacla::Hyperparams;
+use feedfreq_cacla::{CriticGradient, Hyperparams};
 use feedfreq_kinematics::Condition;
 use std::path::PathBuf;
 
@@ -37,6 +37,11 @@ pub struct TuneArgs {
     /// with one agent this repeats the trial and says why it failed, if it did.
     #[arg(long, value_name = "N")]
     score_trial: Option<usize>,
+    /// The learner reading to tune for: how the critic's TD error is differentiated (the
+    /// hyperparameter `critic_gradient`; written into the chosen set). Search each reading
+    /// into its own --out-dir. `--score FILE` uses the file's own `critic_gradient`.
+    #[arg(long, default_value = "semi", value_parser = ["semi", "residual"])]
+    critic_gradient: String,
     /// Folder of the trial log and chosen set (default experiments/hyperparams).
     #[arg(long, default_value = "experiments/hyperparams")]
     out_dir: PathBuf,
@@ -70,7 +75,7 @@ pub fn run(args: &TuneArgs) -> Result<()> {
                 trials.len().saturating_sub(1)
             );
         };
-        let hp = tuning::hyperparams_of(&space, &trial.point);
+        let hp = tuning::hyperparams_of(&space, &trial.point, critic_gradient(args));
         let what = format!("trial {n} of {}", log.display());
         return score(args, condition, epochs, &what, &hp);
     }
@@ -122,11 +127,12 @@ pub fn run(args: &TuneArgs) -> Result<()> {
     let (best_trial, best_loss) = tuning::best(&trials).context("every trial failed")?;
     let failed = trials.iter().filter(|t| t.loss.is_none()).count();
     let space = tuning::table2_space();
-    let mut hp = tuning::hyperparams_of(&space, &trials[best_trial].point);
+    let mut hp = tuning::hyperparams_of(&space, &trials[best_trial].point, cfg.critic_gradient);
     hp.provenance = format!(
-        "cargo xtask tune: {} over Table 2, {} trials of {epochs} epochs at L = 0, search seed {}, batch {}; \
-         best trial {best_trial}, validation positioning error {best_loss} (mean of {} agents)",
+        "cargo xtask tune: {} over Table 2 for the {} critic gradient, {} trials of {epochs} epochs at L = 0, \
+         search seed {}, batch {}; best trial {best_trial}, validation positioning error {best_loss} (mean of {} agents)",
         args.method,
+        args.critic_gradient,
         trials.len(),
         args.seed,
         args.batch,
@@ -143,7 +149,7 @@ pub fn run(args: &TuneArgs) -> Result<()> {
         main
     };
     let header = format!(
-        "# {name}: chosen by `cargo xtask tune --condition {name} --trials {} --seed {} --batch {} --seeds-per-trial {}`\n\
+        "# {name}: chosen by `cargo xtask tune --condition {name} --trials {} --seed {} --batch {} --seeds-per-trial {}{}`\n\
          # ({} search, {epochs} epochs per trial, L = 0); objective = validation positioning error at the\n\
          # final epoch = {best_loss} (trial {best_trial}); {failed} trials failed (diverged, or more than\n\
          # {} actor updates per possible step). Full trial log: {}.\n",
@@ -151,6 +157,11 @@ pub fn run(args: &TuneArgs) -> Result<()> {
         args.seed,
         args.batch,
         args.seeds_per_trial,
+        if cfg.critic_gradient.is_semi() {
+            String::new()
+        } else {
+            format!(" --critic-gradient {}", args.critic_gradient)
+        },
         args.method,
         tuning::ACTOR_UPDATES_PER_STEP,
         log.file_name()
@@ -187,6 +198,14 @@ fn search_config(
         jobs: args.jobs,
         dataset_seed: 0,
         actor_updates_per_step: tuning::ACTOR_UPDATES_PER_STEP,
+        critic_gradient: critic_gradient(args),
+    }
+}
+
+fn critic_gradient(args: &TuneArgs) -> CriticGradient {
+    match args.critic_gradient.as_str() {
+        "residual" => CriticGradient::Residual,
+        _ => CriticGradient::Semi,
     }
 }
 

@@ -18,7 +18,7 @@
 //! count, not a time, so the log stays deterministic.
 
 use crate::store::{StoreError, write_atomic};
-use feedfreq_cacla::{Hyperparams, NetworkSpec, Run, RunConfig};
+use feedfreq_cacla::{CriticGradient, Hyperparams, NetworkSpec, Run, RunConfig};
 use feedfreq_hpo::{Distribution, Point, Space, TpeSettings, Trial, random_point, suggest};
 use feedfreq_kinematics::{Condition, Datasets};
 use feedfreq_nn::Activation;
@@ -46,6 +46,9 @@ pub struct SearchConfig {
     pub dataset_seed: u64,
     /// Per-trial budget, [`ACTOR_UPDATES_PER_STEP`] in the paper's searches.
     pub actor_updates_per_step: u64,
+    /// The learner reading the search tunes for (not a searched dimension: a set belongs to the
+    /// learner it was searched with).
+    pub critic_gradient: CriticGradient,
 }
 
 /// Actor updates allowed per environment step of a trial's maximum length (see the module docs).
@@ -141,8 +144,9 @@ pub fn table2_space() -> Space {
     s
 }
 
-/// The hyperparameters a point of [`table2_space`] stands for.
-pub fn hyperparams_of(space: &Space, p: &Point) -> Hyperparams {
+/// The hyperparameters a point of [`table2_space`] stands for, for a learner whose critic learns
+/// by `critic_gradient`.
+pub fn hyperparams_of(space: &Space, p: &Point, critic_gradient: CriticGradient) -> Hyperparams {
     let get = |name: &str| p[space.index(name).expect("known name")];
     let v = |name: &str| get(name).expect("unconditional parameter");
     let net = |prefix: &str| NetworkSpec {
@@ -161,6 +165,7 @@ pub fn hyperparams_of(space: &Space, p: &Point) -> Hyperparams {
         discount: v("discount"),
         zeta: v("zeta"),
         initial_variance: v("initial_variance"),
+        critic_gradient,
         actor: net("actor"),
         critic: net("critic"),
     }
@@ -336,7 +341,13 @@ pub fn search(
             jobs.par_iter()
                 .with_max_len(1)
                 .map(|&(t, seed)| {
-                    objective(cfg, &data, &hyperparams_of(&space, &points[t]), seed).ok()
+                    objective(
+                        cfg,
+                        &data,
+                        &hyperparams_of(&space, &points[t], cfg.critic_gradient),
+                        seed,
+                    )
+                    .ok()
                 })
                 .collect()
         });
@@ -384,7 +395,7 @@ mod tests {
         for _ in 0..500 {
             let p = random_point(&space, &mut rng);
             assert!(space.contains(&p));
-            let hp = hyperparams_of(&space, &p);
+            let hp = hyperparams_of(&space, &p, CriticGradient::Semi);
             hp.validate().unwrap();
             assert!((1e-4..=1e-2).contains(&hp.actor_learning_rate));
             assert!((0.2..=0.9).contains(&hp.exploration_rate));
@@ -416,6 +427,7 @@ mod tests {
             jobs: 2,
             dataset_seed: 0,
             actor_updates_per_step: ACTOR_UPDATES_PER_STEP,
+            critic_gradient: CriticGradient::Semi,
         };
         let (broken, unbroken) = (dir.join("broken.csv"), dir.join("unbroken.csv"));
         search(&cfg(2), &broken, &mut |_| {}).unwrap();
@@ -448,6 +460,7 @@ mod tests {
             jobs: 2,
             dataset_seed: 0,
             actor_updates_per_step: per_step,
+            critic_gradient: CriticGradient::Semi,
         };
         let mut failed = None;
         let none = search(&cfg(0), &dir.join("none.csv"), &mut |r| {
@@ -482,11 +495,14 @@ mod tests {
             jobs: 2,
             dataset_seed: 0,
             actor_updates_per_step: ACTOR_UPDATES_PER_STEP,
+            // The search's own learner reading reaches the objective.
+            critic_gradient: CriticGradient::Residual,
         };
         let trials = search(&cfg, &dir.join("log.csv"), &mut |_| {}).unwrap();
         let space = table2_space();
         for t in &trials {
-            let scores = score(&cfg, &hyperparams_of(&space, &t.point)).unwrap();
+            let scores =
+                score(&cfg, &hyperparams_of(&space, &t.point, cfg.critic_gradient)).unwrap();
             let scores: Option<Vec<f64>> = scores.into_iter().map(Result::ok).collect();
             let mean = scores.map(|v| v.iter().sum::<f64>() / v.len() as f64);
             assert_eq!(mean, t.loss);

@@ -6,12 +6,20 @@
 //!
 //! Per accepted transition `(s, a, r, s')`:
 //! ```text
-//! y = r + γ V(s')             (V(s') = 0 when s' is the goal; V(s') is not differentiated)
+//! y = r + γ V(s')             (V(s') = 0 when s' is the goal)
 //! δ = y − V(s)                (critic before its update)
-//! critic: one Adam step on (V(s) − y)²
+//! critic: one Adam step on (V(s) − y)², with the gradient
+//!     semi:      2 (V(s) − y) ∇V(s)                  (y held constant)
+//!     residual:  2 (V(s) − y) (∇V(s) − γ ∇V(s'))     (not at the goal, where V(s') = 0)
 //! if δ > 0: ⌈δ / √var⌉ Adam steps of the actor on ‖actor(s) − a‖² / n   (MSE towards a)
 //! var ← (1 − ζ) var + ζ δ²
 //! ```
+//!
+//! The gradient is the hyperparameter [`CriticGradient`]. `residual` is what PyTorch computes for
+//! `MSELoss(V(s), r + γ V(s'))` when `V(s')` is not detached, term for term: `∂/∂V(s) = 2 e` and
+//! `∂/∂V(s') = (−2 e) · γ` with `e = V(s) − y` in f32, the two parameter gradients added (two
+//! terms, so the order of the sum does not matter). It costs one more forward and backward pass
+//! of the critic, through `s'`, in the critic's own workspace; nothing is allocated.
 //!
 //! ⌈δ / √var⌉ is unbounded: when the critic fits well the running variance shrinks towards 0 and
 //! one surprising δ asks for millions of actor steps. [`CaclaVar::learn`] therefore takes an
@@ -19,7 +27,7 @@
 //! than it allows ([`LearnError::ActorBudget`]). Ordinary runs pass `u64::MAX`; the
 //! hyperparameter search passes what is left of its per-trial budget.
 
-use crate::hyperparams::Hyperparams;
+use crate::hyperparams::{CriticGradient, Hyperparams};
 use crate::noise::Gaussian;
 use feedfreq_nn::{Adam, Mlp, NnError};
 use rand_core::Rng;
@@ -65,6 +73,7 @@ pub struct CaclaVar {
     gamma: f32,
     zeta: f64,
     variance: f64,
+    critic_gradient: CriticGradient,
 }
 
 impl CaclaVar {
@@ -88,6 +97,7 @@ impl CaclaVar {
             gamma: hp.discount as f32,
             zeta: hp.zeta,
             variance: hp.initial_variance,
+            critic_gradient: hp.critic_gradient,
         })
     }
 
@@ -166,7 +176,21 @@ impl CaclaVar {
                 allowed: max_actor_updates,
             });
         }
-        self.critic_opt.step_mse(&mut self.critic, &[target]);
+        match self.critic_gradient {
+            CriticGradient::Semi => {
+                self.critic_opt.step_mse(&mut self.critic, &[target]);
+            }
+            CriticGradient::Residual => {
+                // The workspace holds the forward pass of s: its term first, then s'.
+                self.critic.overwrite_mse_gradients(&[target]);
+                if !terminal {
+                    let d_value = 2.0 * (value - target);
+                    self.critic.forward(next_state);
+                    self.critic.backward(&[-d_value * self.gamma]);
+                }
+                self.critic_opt.step(&mut self.critic);
+            }
+        }
 
         // `needed` is a whole number no larger than the allowance, so the cast is exact.
         let actor_updates = needed as u64;
@@ -213,6 +237,7 @@ mod tests {
                 hidden: vec![6],
                 activation: Activation::Softplus,
             },
+            critic_gradient: CriticGradient::Semi,
         }
     }
 
@@ -273,6 +298,111 @@ mod tests {
         assert!((u.variance - want_var).abs() < 1e-12);
         assert_eq!(agent.critic().params(), critic.params());
         assert_eq!(agent.actor().params(), actor.params());
+    }
+
+    fn residual_agent() -> CaclaVar {
+        let (mut a, mut c) = (ChaCha8Rng::seed_from_u64(1), ChaCha8Rng::seed_from_u64(2));
+        let hp = Hyperparams {
+            critic_gradient: CriticGradient::Residual,
+            ..hp()
+        };
+        CaclaVar::new(&hp, 4, 2, &mut a, &mut c).unwrap()
+    }
+
+    /// The residual rule replayed by hand the way PyTorch runs the descendant's update:
+    /// gradients of (V(s) − y)² through V(s) and through V(s'), summed, one Adam step.
+    #[test]
+    fn residual_update_matches_the_hand_computation() {
+        let mut residual = residual_agent();
+        let (s, s2, a) = (
+            [0.1f32, -0.2, 0.3, 0.4],
+            [0.2f32, -0.1, 0.3, 0.5],
+            [0.5f32, -0.5],
+        );
+        let mut critic = residual.critic().clone();
+        let v_next = critic.forward(&s2)[0];
+        let v = critic.forward(&s)[0];
+        let y = 1.0 + 0.9 * v_next;
+        let mut adam_c = Adam::for_mlp(1e-2, &critic);
+        critic.zero_grad();
+        critic.forward(&s);
+        critic.backward_mse(&[y]);
+        critic.forward(&s2);
+        critic.backward(&[-2.0 * (v - y) * 0.9]);
+        adam_c.step(&mut critic);
+
+        let u = residual.learn(&s, &a, 1.0, &s2, false, u64::MAX).unwrap();
+        assert_eq!((u.target, u.td_error), (y, y - v));
+        assert_eq!(residual.critic().params(), critic.params());
+        // The actor's rule is the semi-gradient agent's, bit for bit.
+        let mut semi = agent();
+        let us = semi.learn(&s, &a, 1.0, &s2, false, u64::MAX).unwrap();
+        assert_eq!(us.actor_updates, u.actor_updates);
+        assert_eq!(semi.actor().params(), residual.actor().params());
+        assert_ne!(semi.critic().params(), residual.critic().params());
+    }
+
+    /// Central differences (f32 network, step 1e-2) of the loss each rule differentiates,
+    /// against the gradient the update left in the critic's buffer.
+    fn check_gradient(mut learner: CaclaVar, residual: bool) {
+        let (s, s2, a) = (
+            [0.3f32, -0.4, 0.2, 0.1],
+            [0.35f32, -0.3, 0.1, 0.2],
+            [0.1f32, 0.2],
+        );
+        let (r, gamma) = (1.0f32, 0.9f32);
+        let before = learner.critic().clone();
+        let mut probe = before.clone();
+        let y = r + gamma * probe.forward(&s2)[0];
+        learner.learn(&s, &a, r, &s2, false, u64::MAX).unwrap();
+        let grads = learner.critic().grads().to_vec();
+        let mut loss = |params: &[f32]| {
+            probe.params_mut().copy_from_slice(params);
+            let v = f64::from(probe.forward(&s)[0]);
+            let target = if residual {
+                f64::from(r) + f64::from(gamma) * f64::from(probe.forward(&s2)[0])
+            } else {
+                f64::from(y)
+            };
+            (v - target).powi(2)
+        };
+        let h = 1e-2f32;
+        let mut params = before.params().to_vec();
+        let (mut worst, mut largest) = (0.0f64, 0.0f64);
+        for i in 0..params.len() {
+            let p = params[i];
+            params[i] = p + h;
+            let up = loss(&params);
+            params[i] = p - h;
+            let down = loss(&params);
+            params[i] = p;
+            let fd = (up - down) / (2.0 * f64::from(h));
+            worst = worst.max((fd - f64::from(grads[i])).abs());
+            largest = largest.max(fd.abs());
+        }
+        assert!(largest > 0.1, "a gradient to compare: {largest}");
+        assert!(
+            worst < 2e-3 * largest.max(1.0),
+            "worst {worst} of {largest}"
+        );
+    }
+
+    #[test]
+    fn each_critic_gradient_is_the_derivative_of_its_loss() {
+        check_gradient(agent(), false);
+        check_gradient(residual_agent(), true);
+    }
+
+    #[test]
+    fn at_the_goal_the_residual_rule_is_the_semi_gradient_rule() {
+        let (mut semi, mut residual) = (agent(), residual_agent());
+        let (s, a) = ([0.1f32, -0.2, 0.3, 0.4], [0.5f32, -0.5]);
+        semi.learn(&s, &a, 1.0, &[9.0; 4], true, u64::MAX).unwrap();
+        residual
+            .learn(&s, &a, 1.0, &[9.0; 4], true, u64::MAX)
+            .unwrap();
+        assert_eq!(semi.critic().params(), residual.critic().params());
+        assert_eq!(semi.actor().params(), residual.actor().params());
     }
 
     #[test]

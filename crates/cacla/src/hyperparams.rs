@@ -19,6 +19,29 @@ impl NetworkSpec {
     }
 }
 
+/// How the critic's squared TD error is differentiated (the key `critic_gradient`).
+///
+/// The paper does not say. `semi` treats the TD target `y = r + γ V(s')` as a constant (the
+/// usual semi-gradient TD(0), Sutton and Barto 2018, §9.3); `residual` differentiates through
+/// `V(s')` too (Baird's residual gradient), which is what PyTorch computes when `V(s')` is not
+/// detached, as in the public code base descended from the authors' (cacla_var.py; see
+/// `docs/REPRODUCING.md`, "Fidelity"). [`crate::agent`] gives both gradients.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CriticGradient {
+    /// `2 (V(s) − y) ∇V(s)`.
+    #[default]
+    Semi,
+    /// `2 (V(s) − y) (∇V(s) − γ ∇V(s'))`; `∇V(s')` drops out when `s'` is terminal.
+    Residual,
+}
+
+impl CriticGradient {
+    pub fn is_semi(&self) -> bool {
+        *self == CriticGradient::Semi
+    }
+}
+
 /// A full CACLA+Var hyperparameter set.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -36,6 +59,10 @@ pub struct Hyperparams {
     pub zeta: f64,
     /// var₀, the initial running variance.
     pub initial_variance: f64,
+    /// Left out of files (and so of run hashes) while it is the default, so that sets and runs
+    /// written before it existed keep their bytes.
+    #[serde(default, skip_serializing_if = "CriticGradient::is_semi")]
+    pub critic_gradient: CriticGradient,
     pub actor: NetworkSpec,
     pub critic: NetworkSpec,
 }
@@ -127,6 +154,25 @@ mod tests {
         assert_eq!(hp.actor.hidden, [60, 75]);
         assert_eq!(hp.critic.activation, Activation::Softplus);
         assert_eq!(Hyperparams::from_toml(&hp.to_toml(), "x").unwrap(), hp);
+        assert_eq!(hp.critic_gradient, CriticGradient::Semi);
+    }
+
+    #[test]
+    fn the_critic_gradient_is_written_only_when_it_is_not_the_default() {
+        let semi = Hyperparams::from_toml(NAO4, "nao4.toml").unwrap();
+        assert!(!semi.to_toml().contains("critic_gradient"));
+        let text = format!("critic_gradient = \"residual\"\n{NAO4}");
+        let residual = Hyperparams::from_toml(&text, "x").unwrap();
+        assert_eq!(residual.critic_gradient, CriticGradient::Residual);
+        assert!(
+            residual
+                .to_toml()
+                .contains("critic_gradient = \"residual\"")
+        );
+        assert_eq!(
+            Hyperparams::from_toml(&residual.to_toml(), "x").unwrap(),
+            residual
+        );
     }
 
     #[test]
@@ -146,6 +192,14 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("actor.hidden"), "{e}");
+        let bad = format!("critic_gradient = \"full\"\n{NAO4}");
+        let e = Hyperparams::from_toml(&bad, "h.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("h.toml:") && e.contains("semi") && e.contains("residual"),
+            "{e}"
+        );
         let bad = NAO4.replace("\"relu\"", "\"tanh\"");
         let e = Hyperparams::from_toml(&bad, "h.toml")
             .unwrap_err()

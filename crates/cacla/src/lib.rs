@@ -19,7 +19,7 @@ pub mod training;
 
 pub use agent::{CaclaVar, LearnError, NonFinite, Update};
 pub use environment::Reaching;
-pub use hyperparams::{Hyperparams, NetworkSpec};
+pub use hyperparams::{CriticGradient, Hyperparams, NetworkSpec};
 pub use training::{
     EpochMetrics, Evaluation, Event, Run, RunConfig, TrainError, WorkCounts, train,
 };

@@ -308,8 +308,10 @@ impl Mlp {
 
     /// [`Mlp::zero_grad`] then [`Mlp::backward_mse`] in one pass: the gradients are written
     /// (`0 + dy xᵀ`, the bits a zeroed buffer would accumulate) instead of added, so the buffer is
-    /// never cleared or reread. Used by [`crate::Adam::step_mse`].
-    pub(crate) fn overwrite_mse_gradients(&mut self, target: &[f32]) -> f32 {
+    /// never cleared or reread. Used by [`crate::Adam::step_mse`], and by a loss with more terms
+    /// whose first term is this MSE (add the others with [`Mlp::backward`], then
+    /// [`crate::Adam::step`]). Returns the loss.
+    pub fn overwrite_mse_gradients(&mut self, target: &[f32]) -> f32 {
         let loss = self.mse_delta(target);
         self.backpropagate(Gradients::Overwrite);
         loss
