@@ -102,8 +102,10 @@ pub const TABLE3: [PaperRow; 28] = [
     row("kuka7", None, [s(-2.77), h(-4.35), h(-5.66), h(-6.3), h(-6.88), h(-6.17), h(-6.19), h(-5.93), h(-4.04), s(-1.82)]),
 ];
 
-/// The published row for `condition` at `threshold`, if the paper has one.
+/// The published row for `condition` at `threshold`, if the paper has one; a variant of a paper
+/// condition (`nao4-alt`, `nao4-wrist`) is compared with the row of the condition it models.
 pub fn paper_row(condition: &str, threshold: Threshold) -> Option<&'static PaperRow> {
+    let condition = feedfreq_kinematics::paper_condition(condition)?;
     TABLE3.iter().find(|r| {
         r.condition == condition
             && match (threshold, r.threshold_pct) {
@@ -502,11 +504,27 @@ mod tests {
             "{}",
             cmp.summary()
         );
+        // A variant of a paper condition is compared with the row it models.
+        let variant = EffectTable {
+            columns: vec!["0.5".into()],
+            rows: vec![Row {
+                condition: "nao4-alt".into(),
+                threshold: Threshold::Best,
+                reference_steps: None,
+                cells: None,
+            }],
+        };
+        let compared = compare(&variant).expect("nao4-alt models nao4");
+        assert_eq!(compared.rows[0].condition, "nao4-alt");
+        assert_eq!(
+            compared.rows[0].cells[0].paper,
+            paper_row("nao4", Threshold::Best).unwrap().cells[4]
+        );
         // Another study's table: nothing to compare.
         let other = EffectTable {
             columns: vec!["0.5".into()],
             rows: vec![Row {
-                condition: "nao4-alt".into(),
+                condition: "cartpole".into(),
                 threshold: Threshold::Best,
                 reference_steps: None,
                 cells: None,

@@ -497,12 +497,7 @@ impl SpecFile {
 /// `experiments/hyperparams/<base>.toml` under `root`, where `<base>` is the paper condition the
 /// name starts with (`nao4-alt` and `nao4-right` use `nao4`).
 pub fn default_hyperparams_path(root: &Path, condition: &str) -> PathBuf {
-    const BASES: [&str; 5] = ["nao2", "nao4", "kuka2", "kuka4", "kuka7"];
-    let base = BASES
-        .iter()
-        .find(|b| condition.starts_with(*b))
-        .copied()
-        .unwrap_or(condition);
+    let base = feedfreq_kinematics::paper_condition(condition).unwrap_or(condition);
     root.join("experiments/hyperparams")
         .join(format!("{base}.toml"))
 }

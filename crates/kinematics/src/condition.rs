@@ -15,6 +15,16 @@ pub const MAX_DISPLACEMENT: f64 = PI / 10.0;
 /// The names [`Condition::by_name`] accepts before any `-left|-right|-hand|-wrist` suffix.
 pub const BASE_NAMES: [&str; 6] = ["nao2", "nao4", "kuka2", "kuka4", "kuka7", "nao4-alt"];
 
+/// The paper's five conditions, in its order.
+pub const PAPER_NAMES: [&str; 5] = ["nao2", "nao4", "kuka2", "kuka4", "kuka7"];
+
+/// The paper condition that a condition name models: every name is a variant of the paper
+/// condition it starts with (`nao4-alt`, `nao4-wrist` and `nao4-right` model `nao4`). `None` for
+/// a name that starts with none of them.
+pub fn paper_condition(name: &str) -> Option<&'static str> {
+    PAPER_NAMES.iter().copied().find(|b| name.starts_with(b))
+}
+
 /// Error for a condition name that is not known.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
@@ -279,6 +289,18 @@ impl Condition {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn every_name_models_the_paper_condition_it_starts_with() {
+        for name in PAPER_NAMES {
+            assert_eq!(paper_condition(name), Some(name));
+        }
+        assert_eq!(paper_condition("nao4-alt"), Some("nao4"));
+        assert_eq!(paper_condition("nao4-right-wrist"), Some("nao4"));
+        assert_eq!(paper_condition("nao2-hand"), Some("nao2"));
+        assert_eq!(paper_condition("cartpole"), None);
+    }
+
     use super::*;
 
     #[test]

@@ -22,7 +22,7 @@ pub mod sampling;
 pub mod task_space;
 
 pub use chain::{Chain, KukaIiwa14, NaoArm, NaoTool, Side};
-pub use condition::{Condition, UnknownCondition};
+pub use condition::{Condition, PAPER_NAMES, UnknownCondition, paper_condition};
 pub use dataset::{Dataset, Datasets, Split, distance};
 pub use glam::DVec3;
 pub use task_space::{TaskBox, TaskSpace};
