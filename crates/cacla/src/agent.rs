@@ -107,6 +107,11 @@ impl CaclaVar {
     pub fn critic(&self) -> &Mlp {
         &self.critic
     }
+    /// Actor and critic, to load weights made elsewhere (a reference implementation's, a
+    /// checkpoint's); the optimisers keep their state.
+    pub fn networks_mut(&mut self) -> (&mut Mlp, &mut Mlp) {
+        (&mut self.actor, &mut self.critic)
+    }
     /// Current running TD-error variance.
     pub fn variance(&self) -> f64 {
         self.variance
