@@ -1,7 +1,8 @@
 //! The training loop allocates nothing per step: a counting global allocator sees no allocation
-//! while an agent trains thousands of steps with the teacher in the loop.
+//! while an agent trains thousands of steps with the teacher in the loop, under either critic
+//! gradient.
 
-use feedfreq_cacla::{Hyperparams, Run, RunConfig};
+use feedfreq_cacla::{CriticGradient, Hyperparams, Run, RunConfig};
 use feedfreq_kinematics::{Condition, Datasets};
 use feedfreq_teacher::Schedule;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -32,8 +33,16 @@ fn training_steps_do_not_allocate() {
         env!("CARGO_MANIFEST_DIR"),
         "/../../experiments/hyperparams/kuka7.toml"
     );
-    let hyperparams = Hyperparams::load(std::path::Path::new(path)).unwrap();
-    for condition in [Condition::nao4(), Condition::kuka7()] {
+    let semi = Hyperparams::load(std::path::Path::new(path)).unwrap();
+    let residual = Hyperparams {
+        critic_gradient: CriticGradient::Residual,
+        ..semi.clone()
+    };
+    for (condition, hyperparams) in [
+        (Condition::nao4(), &semi),
+        (Condition::kuka7(), &semi),
+        (Condition::kuka7(), &residual),
+    ] {
         let data = Datasets::generate(&condition, 0);
         let config = RunConfig {
             condition,
