@@ -415,6 +415,11 @@ mod tests {
             // L = 0 corrects nothing: the same run, shared.
             assert_eq!(run_hash(&charged, &key("0")), run_hash(&plain, &key("0")));
         }
+        // The residual critic gradient is another learner: its own runs, at every L.
+        let residual = spec("experiments/fidelity/fig-nao2-residual-semi-set.toml");
+        for l in ["0", "0.5"] {
+            assert_ne!(run_hash(&residual, &key(l)), run_hash(&plain, &key(l)));
+        }
     }
 
     #[test]
