@@ -85,3 +85,28 @@ fn a_search_writes_its_set_and_resumes_from_its_log() {
     assert_eq!(resumed.lines().count(), 1 + 5);
     assert!(resumed.starts_with(&first), "{first}\n---\n{resumed}");
 }
+
+/// A search under the residual-gradient learner writes a set for that learner.
+#[test]
+fn a_search_under_the_residual_reading_writes_a_residual_set() {
+    let scratch = Scratch::new("tune-residual");
+    run_ok(
+        xtask()
+            .args([
+                "tune",
+                "--condition",
+                "nao2",
+                "--trials",
+                "2",
+                "--epochs",
+                "1",
+            ])
+            .args(["--critic-gradient", "residual", "--out-dir"])
+            .arg(scratch.path()),
+    );
+    let set = feedfreq_cacla::Hyperparams::load(&scratch.path().join("nao2.toml")).unwrap();
+    assert_eq!(
+        set.critic_gradient,
+        feedfreq_cacla::CriticGradient::Residual
+    );
+}

@@ -1,9 +1,10 @@
 //! `cargo xtask train`: one agent, one condition, one L, with a progress bar and a CSV of the
-//! learning curve.
+//! learning curve (with the run's cumulative learned steps and actor updates, the figures the
+//! fidelity comparison with the descendant code reads).
 
 use crate::{paths, progress};
 use anyhow::{Context, Result};
-use feedfreq_cacla::{EpochMetrics, Event, RunConfig, train};
+use feedfreq_cacla::{EpochMetrics, Event, RunConfig, WorkCounts, train};
 use feedfreq_kinematics::{Condition, Datasets};
 use feedfreq_teacher::Schedule;
 use std::path::PathBuf;
@@ -35,13 +36,15 @@ pub struct TrainArgs {
     out: Option<PathBuf>,
 }
 
-/// A CSV row: the epoch's metrics, then its wall time.
+/// A CSV row: the epoch's metrics, then its wall time and the work done so far.
 struct CsvRow {
     metrics: EpochMetrics,
     wall_seconds: f64,
+    work: WorkCounts,
 }
 
-/// The learning curve as CSV: the metrics' columns (serde order), then `wall_seconds`.
+/// The learning curve as CSV: the metrics' columns (serde order), then `wall_seconds`,
+/// `learned_steps` and `actor_updates` (cumulative).
 fn curve_csv(rows: &[CsvRow]) -> Result<String> {
     let mut writer = csv::Writer::from_writer(Vec::new());
     for row in rows {
@@ -51,8 +54,14 @@ fn curve_csv(rows: &[CsvRow]) -> Result<String> {
     let mut out = String::new();
     for (i, line) in text.lines().enumerate() {
         let extra = match i {
-            0 => "wall_seconds".to_owned(),
-            _ => rows[i - 1].wall_seconds.to_string(),
+            0 => "wall_seconds,learned_steps,actor_updates".to_owned(),
+            _ => {
+                let row = &rows[i - 1];
+                format!(
+                    "{},{},{}",
+                    row.wall_seconds, row.work.learned, row.work.actor_updates
+                )
+            }
         };
         out.push_str(&format!("{line},{extra}\n"));
     }
@@ -113,6 +122,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         Event::Epoch {
             metrics: m,
             wall_seconds,
+            work,
         } => {
             progress::line(
                 &bar,
@@ -128,6 +138,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             rows.push(CsvRow {
                 metrics: m.clone(),
                 wall_seconds,
+                work,
             });
         }
     });

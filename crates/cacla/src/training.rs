@@ -106,10 +106,11 @@ pub enum Event<'a> {
     /// A training episode finished after `steps` steps.
     Episode { steps: u32 },
     /// An epoch finished; its wall-clock time is reported here, not in the (deterministic)
-    /// metrics.
+    /// metrics, and so is the network work done since the run began.
     Epoch {
         metrics: &'a EpochMetrics,
         wall_seconds: f64,
+        work: WorkCounts,
     },
 }
 
@@ -418,6 +419,7 @@ impl<'d> Run<'d> {
         observer(Event::Epoch {
             metrics: &metrics,
             wall_seconds: start.elapsed().as_secs_f64(),
+            work: self.work,
         });
         Ok(metrics)
     }
