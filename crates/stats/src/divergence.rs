@@ -21,6 +21,16 @@ use std::fmt::Write as _;
 /// Share of an agent's evaluations, at the end of its curve, averaged as its final level.
 pub const TAIL_FRACTION: f64 = 0.1;
 
+/// An agent whose best failure rate never gets below this is *stuck* (it never learned the
+/// task; the KUKA 7 DoF high-L agents of `docs/REPRODUCING.md` stay at 31–74 %, the ones that
+/// learn reach 0.3–10 %).
+pub const STUCK_BEST: f64 = 0.15;
+
+/// An agent whose rise after its best is at least this has *diverged*: ten percentage points,
+/// far above the evaluation noise of an agent that has levelled off (0.5–4 points at paper
+/// scale).
+pub const DIVERGED_RISE: f64 = 0.10;
+
 /// Evaluations in the tail of a curve of `len` evaluations: 10 %, rounded up, at least 1.
 pub fn tail_len(len: usize) -> usize {
     ((len as f64 * TAIL_FRACTION).ceil() as usize).clamp(1, len.max(1))
@@ -48,6 +58,10 @@ pub struct GroupDivergence {
     pub tail: Summary,
     /// Agents' rises.
     pub rise: Summary,
+    /// Agents whose best stayed at or above [`STUCK_BEST`].
+    pub stuck: usize,
+    /// Agents whose rise is at least [`DIVERGED_RISE`].
+    pub diverged: usize,
     /// Against the baseline (`None` for the baseline): the difference of mean rises in
     /// percentage points and its p-value.
     pub vs_baseline: Option<Cell>,
@@ -86,21 +100,27 @@ pub fn divergence(groups: &[Group], baseline: usize) -> Result<Vec<GroupDivergen
                 best: Summary::of(&bests)?,
                 tail: Summary::of(&tails)?,
                 rise,
+                stuck: bests.iter().filter(|&&b| b >= STUCK_BEST).count(),
+                diverged: r.iter().filter(|&&x| x >= DIVERGED_RISE).count(),
                 vs_baseline,
             })
         })
         .collect()
 }
 
-/// Markdown: per condition three rows (best, tail level, rise), one column per group; a rise
-/// significantly different from the baseline's carries the difference and its marker.
+/// Markdown: per condition five rows (best, tail level, rise, stuck and diverged agents), one
+/// column per group; a rise significantly different from the baseline's carries the difference
+/// and its marker.
 pub fn to_markdown(conditions: &[(String, Vec<GroupDivergence>)]) -> String {
     let mut s = format!(
         "Late divergence per agent: mean over agents, in percent; rise = mean failure rate over \
          the last {:.0} % of the evaluations − the agent's best; in brackets the difference of \
          mean rises against L = 0 in points where a two-sided Wilcoxon rank-sum test gives \
-         p < {P_SIGNIFICANT} (◆; ★ p < 0.001).\n",
-        100.0 * TAIL_FRACTION
+         p < {P_SIGNIFICANT} (◆; ★ p < 0.001). Stuck: agents whose best stayed at or above \
+         {:.0} %; diverged: agents that rose by {:.0} points or more.\n",
+        100.0 * TAIL_FRACTION,
+        100.0 * STUCK_BEST,
+        100.0 * DIVERGED_RISE
     );
     for (condition, groups) in conditions {
         let _ = write!(s, "\n| {condition} |");
@@ -128,6 +148,8 @@ pub fn to_markdown(conditions: &[(String, Vec<GroupDivergence>)]) -> String {
             }
             _ => format!("{:.2}", 100.0 * g.rise.mean),
         });
+        line("stuck", &|g| format!("{} of {}", g.stuck, g.rise.n));
+        line("diverged", &|g| format!("{} of {}", g.diverged, g.rise.n));
         s.push('\n');
     }
     s
@@ -163,6 +185,19 @@ mod tests {
     }
 
     #[test]
+    fn stuck_agents_are_counted_by_their_best() {
+        let group = Group {
+            label: "0.7".into(),
+            curves: [0.9, 0.2, 0.15, 0.1499]
+                .iter()
+                .map(|&best| curve(&[0.95, best, best + 0.01]))
+                .collect(),
+        };
+        let d = divergence(std::slice::from_ref(&group), 0).unwrap();
+        assert_eq!((d[0].stuck, d[0].diverged), (3, 0));
+    }
+
+    #[test]
     fn diverging_agents_differ_from_steady_ones() {
         let group = |label: &str, end: f64| Group {
             label: label.into(),
@@ -182,6 +217,8 @@ mod tests {
         assert!(same.effect_pp.abs() < 1e-9 && !same.significant());
         let steady = d[2].vs_baseline.as_ref().unwrap();
         assert!((steady.effect_pp + 24.0).abs() < 1e-6 && steady.highly_significant());
+        // Every baseline agent rose by 24-26 points, none stayed stuck (best 5-6 %).
+        assert_eq!((d[0].stuck, d[0].diverged, d[2].diverged), (0, 10, 0));
         let md = to_markdown(&[("kuka7".into(), d)]);
         assert!(
             md.contains("| kuka7 | L = 0 | L = 0.5 | L = 0.99 |"),
@@ -189,6 +226,14 @@ mod tests {
         );
         assert!(
             md.contains("| rise | 25.45 | 25.45 | 1.45 (-24.00★) |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| diverged | 10 of 10 | 10 of 10 | 0 of 10 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| stuck | 0 of 10 | 0 of 10 | 0 of 10 |"),
             "{md}"
         );
         assert!(divergence(&groups, 3).is_err());
