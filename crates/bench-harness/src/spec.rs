@@ -751,7 +751,14 @@ mod tests {
     fn the_shipped_specs_load_at_both_scales() {
         // experiments/ and its spec folders (not the hyperparameter files).
         let mut paths = Vec::new();
-        for dir in ["", "bench", "step-axis", "steps-max", "other-sets", "fidelity"] {
+        for dir in [
+            "",
+            "bench",
+            "step-axis",
+            "steps-max",
+            "other-sets",
+            "fidelity",
+        ] {
             for entry in std::fs::read_dir(root().join("experiments").join(dir)).unwrap() {
                 paths.push(entry.unwrap().path());
             }
