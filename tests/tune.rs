@@ -5,7 +5,8 @@
 mod common;
 use common::{Scratch, run_ok, xtask};
 
-fn tune(out: &std::path::Path, trials: &str) -> std::process::Output {
+/// A tiny nao2 search into `out`, with `extra` arguments.
+fn tune(out: &std::path::Path, trials: &str, extra: &[&str]) -> std::process::Output {
     run_ok(
         xtask()
             .args([
@@ -18,14 +19,15 @@ fn tune(out: &std::path::Path, trials: &str) -> std::process::Output {
                 "1",
                 "--out-dir",
             ])
-            .arg(out),
+            .arg(out)
+            .args(extra),
     )
 }
 
 #[test]
 fn a_search_writes_its_set_and_resumes_from_its_log() {
     let scratch = Scratch::new("tune");
-    let out = tune(scratch.path(), "3");
+    let out = tune(scratch.path(), "3", &[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("3/3 trials, "), "{stderr}");
     let log = scratch.path().join("nao2-trials-tpe.csv");
@@ -78,7 +80,7 @@ fn a_search_writes_its_set_and_resumes_from_its_log() {
         "{stderr}"
     );
     // Five trials of the same search: the first three come from the log, unchanged.
-    let out = tune(scratch.path(), "5");
+    let out = tune(scratch.path(), "5", &[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("5/5 trials, "), "{stderr}");
     let resumed = std::fs::read_to_string(&log).unwrap();
@@ -90,20 +92,7 @@ fn a_search_writes_its_set_and_resumes_from_its_log() {
 #[test]
 fn a_search_under_the_residual_reading_writes_a_residual_set() {
     let scratch = Scratch::new("tune-residual");
-    run_ok(
-        xtask()
-            .args([
-                "tune",
-                "--condition",
-                "nao2",
-                "--trials",
-                "2",
-                "--epochs",
-                "1",
-            ])
-            .args(["--critic-gradient", "residual", "--out-dir"])
-            .arg(scratch.path()),
-    );
+    tune(scratch.path(), "2", &["--critic-gradient", "residual"]);
     let set = feedfreq_cacla::Hyperparams::load(&scratch.path().join("nao2.toml")).unwrap();
     assert_eq!(
         set.critic_gradient,
