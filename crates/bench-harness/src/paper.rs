@@ -504,32 +504,25 @@ mod tests {
             "{}",
             cmp.summary()
         );
-        // A variant of a paper condition is compared with the row it models.
-        let variant = EffectTable {
+        // A one-cell "best" table of `condition` at L = 0.5.
+        let best_only = |condition: &str| EffectTable {
             columns: vec!["0.5".into()],
             rows: vec![Row {
-                condition: "nao4-alt".into(),
+                condition: condition.into(),
                 threshold: Threshold::Best,
                 reference_steps: None,
                 cells: None,
             }],
         };
-        let compared = compare(&variant).expect("nao4-alt models nao4");
+        // A variant of a paper condition is compared with the row it models.
+        let compared = compare(&best_only("nao4-alt")).expect("nao4-alt models nao4");
         assert_eq!(compared.rows[0].condition, "nao4-alt");
         assert_eq!(
             compared.rows[0].cells[0].paper,
             paper_row("nao4", Threshold::Best).unwrap().cells[4]
         );
         // Another study's table: nothing to compare.
-        let other = EffectTable {
-            columns: vec!["0.5".into()],
-            rows: vec![Row {
-                condition: "cartpole".into(),
-                threshold: Threshold::Best,
-                reference_steps: None,
-                cells: None,
-            }],
-        };
+        let other = best_only("cartpole");
         assert_eq!(compare(&other), None);
     }
 }
