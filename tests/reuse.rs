@@ -41,12 +41,12 @@ fn identical_runs_are_taken_from_other_specs() {
 
     let log = reproduce_log(&a, &shared, &[]);
     assert!(
-        log.contains("0 taken from other specs, 4 trained now"),
+        log.contains("0 taken from other specs, 0 from the archive, 4 trained now"),
         "{log}"
     );
     let log = reproduce_log(&b, &shared, &[]);
     assert!(
-        log.contains("2 taken from other specs, 4 trained now"),
+        log.contains("2 taken from other specs, 0 from the archive, 4 trained now"),
         "{log}"
     );
     // Rerunning finds everything finished.
@@ -56,7 +56,7 @@ fn identical_runs_are_taken_from_other_specs() {
     // B on its own, and B refusing to reuse, give the same files as B with two runs copied.
     let log = reproduce_log(&b, &alone, &[]);
     assert!(
-        log.contains("0 taken from other specs, 6 trained now"),
+        log.contains("0 taken from other specs, 0 from the archive, 6 trained now"),
         "{log}"
     );
     let b_files = |root: &Path| files(&root.join("b/paper"));
@@ -75,7 +75,7 @@ fn identical_runs_are_taken_from_other_specs() {
     reproduce_log(&a, &never, &[]);
     let log = reproduce_log(&b, &never, &["--no-reuse"]);
     assert!(
-        log.contains("0 taken from other specs, 6 trained now"),
+        log.contains("0 taken from other specs, 0 from the archive, 6 trained now"),
         "{log}"
     );
     same(&never, &alone);
@@ -85,7 +85,7 @@ fn identical_runs_are_taken_from_other_specs() {
     std::fs::write(&c, spec("c", "[0.0]", Some("renamed"))).unwrap();
     let log = reproduce_log(&c, &shared, &[]);
     assert!(
-        log.contains("4 taken from other specs, 0 trained now"),
+        log.contains("4 taken from other specs, 0 from the archive, 0 trained now"),
         "{log}"
     );
 }

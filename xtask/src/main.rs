@@ -3,6 +3,7 @@
 //! Every command reports a bad argument as one line naming what was wrong and what is allowed,
 //! with a non-zero exit code, never a panic.
 
+mod archive;
 mod bench;
 mod bless;
 mod fk;
@@ -31,6 +32,8 @@ struct Cli {
 enum Command {
     /// Regenerate a paper table or figure from its spec in experiments/.
     Reproduce(reproduce::ReproduceArgs),
+    /// Add a spec's finished runs to the committed run archive, or list the archive.
+    Archive(archive::ArchiveArgs),
     /// Print the end-effector position (metres, base frame) of a condition's chain.
     Fk(fk::FkArgs),
     /// Train one agent and write its learning curve as CSV.
@@ -61,6 +64,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Archive(args) => archive::run(&args),
         Command::Fk(args) => fk::run(&args),
         Command::Train(args) => train::run(&args),
         Command::Bench(args) => bench::run(&args),

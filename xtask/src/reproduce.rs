@@ -3,12 +3,14 @@
 use crate::{paths, table1, table2};
 use anyhow::{Context, Result, bail};
 use feedfreq_bench_harness::analysis;
+use feedfreq_bench_harness::archive::Archive;
 use feedfreq_bench_harness::grid::Shard;
 use feedfreq_bench_harness::runner::{self, GridOptions, run_grid};
 use feedfreq_bench_harness::spec::{Kind, Scale, Spec};
 use feedfreq_bench_harness::store::{Store, write_atomic};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 #[derive(clap::Args, Debug)]
 pub struct ReproduceArgs {
@@ -44,6 +46,29 @@ pub struct ReproduceArgs {
     /// Results folder (relative paths are relative to the workspace root).
     #[arg(long, default_value = "results")]
     results: PathBuf,
+    /// The committed run archive whose runs are taken by run hash like `shared-runs/` (relative
+    /// paths are relative to the workspace root); `--no-reuse` trains them anyway.
+    #[arg(long, default_value = "archive")]
+    archive: PathBuf,
+    /// Before anything else, retrain N of the spec's archived runs (spread across conditions
+    /// and L) and fail unless each is bit for bit its archived record.
+    #[arg(long, value_name = "N", conflicts_with_all = ["status", "partial"])]
+    verify: Option<usize>,
+}
+
+/// The archive of `args`, read once per command.
+pub fn open_archive(dir: &Path) -> Result<Arc<Archive>> {
+    let archive = Archive::open(dir).context("reading the run archive")?;
+    for stale in archive.stale() {
+        eprintln!(
+            "note: {} holds {} runs of numerics version {}; this build trains version {}, so they are not used",
+            stale.path.display(),
+            stale.runs,
+            stale.numerics,
+            feedfreq_bench_harness::NUMERICS_VERSION
+        );
+    }
+    Ok(Arc::new(archive))
 }
 
 /// Spec names in `experiments/`, sorted.
@@ -74,7 +99,7 @@ fn all_order(mut names: Vec<String>) -> Vec<String> {
     names
 }
 
-fn spec_path(target: &str) -> Result<PathBuf> {
+pub fn spec_path(target: &str) -> Result<PathBuf> {
     if target.ends_with(".toml") || target.contains('/') {
         let p = paths::resolve(Path::new(target));
         if !p.exists() {
@@ -96,6 +121,9 @@ fn spec_path(target: &str) -> Result<PathBuf> {
 
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let results = paths::resolve(&args.results);
+    let archive = open_archive(&paths::resolve(&args.archive))?;
+    let run_spec =
+        |p: &Path, args: &ReproduceArgs, results: &Path| run_spec(p, args, results, &archive);
     match args.target.as_str() {
         "all" => {
             // One failing target (say, a run whose update explodes) does not stop the others:
@@ -122,7 +150,12 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     }
 }
 
-fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
+fn run_spec(
+    path: &Path,
+    args: &ReproduceArgs,
+    results: &Path,
+    archive: &Arc<Archive>,
+) -> Result<()> {
     let scale = if args.scale == "quick" {
         Scale::Quick
     } else {
@@ -130,7 +163,7 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
     };
     let spec = Spec::load(path, scale, &paths::root())?;
     if args.status {
-        return status(&spec, args, results);
+        return status(&spec, args, results, archive);
     }
     if args.partial {
         return partial(&spec, results);
@@ -146,7 +179,10 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
         written.report();
         return Ok(());
     }
-    let store = Store::open(results, &spec, args.fresh)?;
+    if let Some(n) = args.verify {
+        verify(&spec, archive, n, args.jobs)?;
+    }
+    let store = Store::open(results, &spec, args.fresh)?.with_archive(Arc::clone(archive));
     let runs = feedfreq_bench_harness::grid::expand(&spec).len();
     eprintln!(
         "{} ({} scale): {} conditions x {} schedules x {} seeds = {runs} runs of {} epochs -> {}",
@@ -170,11 +206,17 @@ fn run_spec(path: &Path, args: &ReproduceArgs, results: &Path) -> Result<()> {
             reuse: !args.no_reuse,
         },
     )?;
+    for (path, reason) in &report.rejected {
+        eprintln!(
+            "rejected a stored run file, kept as {path}: it {reason}; the run is trained again"
+        );
+    }
     eprintln!(
-        "{} runs selected: {} already finished, {} taken from other specs, {} trained now ({} steps in {:.1} s, {:.0} steps/s)",
+        "{} runs selected: {} already finished, {} taken from other specs, {} from the archive, {} trained now ({} steps in {:.1} s, {:.0} steps/s)",
         report.selected,
         report.skipped,
         report.reused,
+        report.archived,
         report.completed,
         report.steps,
         report.seconds,
@@ -257,12 +299,13 @@ fn partial(spec: &Spec, results: &Path) -> Result<()> {
 }
 
 /// `--status`: what the grid would do, read off the results folder without touching it.
-fn status(spec: &Spec, args: &ReproduceArgs, results: &Path) -> Result<()> {
+fn status(spec: &Spec, args: &ReproduceArgs, results: &Path, archive: &Arc<Archive>) -> Result<()> {
     if !spec.kind.trains() {
         println!("{}: trains nothing (writes its table when run)", spec.name);
         return Ok(());
     }
     let (store, other) = Store::peek(results, spec)?;
+    let store = store.with_archive(Arc::clone(archive));
     let mut runs = feedfreq_bench_harness::grid::expand(spec);
     if let Some(shard) = args.shard {
         runs = shard.select(&runs);
@@ -270,13 +313,14 @@ fn status(spec: &Spec, args: &ReproduceArgs, results: &Path) -> Result<()> {
     let groups = runner::grid_status(&store, other.is_some(), spec, &runs);
     let sum = |f: fn(&runner::GroupStatus) -> usize| groups.iter().map(f).sum::<usize>();
     println!(
-        "{} ({} scale) -> {}: {} runs, {} finished, {} in shared-runs (taken{}), {} to train",
+        "{} ({} scale) -> {}: {} runs, {} finished, {} in shared-runs, {} in the archive (both taken{}), {} to train",
         spec.name,
         spec.scale.name(),
         store.dir().display(),
         runs.len(),
         sum(|g| g.finished),
         sum(|g| g.shared),
+        sum(|g| g.archived),
         if args.no_reuse {
             " only without --no-reuse"
         } else {
@@ -293,13 +337,48 @@ fn status(spec: &Spec, args: &ReproduceArgs, results: &Path) -> Result<()> {
     }
     for g in groups
         .iter()
-        .filter(|g| g.finished < g.shared + g.finished + g.to_train)
+        .filter(|g| g.finished < g.shared + g.archived + g.finished + g.to_train)
     {
         println!(
-            "  {} L={}: {} finished, {} shared, {} to train",
-            g.condition, g.schedule, g.finished, g.shared, g.to_train
+            "  {} L={}: {} finished, {} shared, {} archived, {} to train",
+            g.condition, g.schedule, g.finished, g.shared, g.archived, g.to_train
         );
     }
+    Ok(())
+}
+
+/// `--verify N`: retrains N archived runs of `spec` and fails unless each is bit for bit its
+/// record.
+fn verify(spec: &Spec, archive: &Archive, n: usize, jobs: usize) -> Result<()> {
+    let checked = runner::verify_archived(spec, archive, n, jobs);
+    for v in &checked {
+        match &v.outcome {
+            Ok(()) => eprintln!(
+                "verified {} ({}): identical to its archived record",
+                v.key, v.run_hash
+            ),
+            Err(e) => eprintln!("NOT REPRODUCED {} ({}): {e}", v.key, v.run_hash),
+        }
+    }
+    let bad = checked.iter().filter(|v| v.outcome.is_err()).count();
+    if bad > 0 {
+        bail!(
+            "{bad} of {} archived runs of {} were not reproduced bit for bit by this build: \
+             its numerics differ from the archive's (bump NUMERICS_VERSION) or the archive is damaged",
+            checked.len(),
+            spec.name
+        );
+    }
+    if checked.len() < n {
+        bail!(
+            "--verify {n}: the archive ({}) holds only {} of {}'s runs at {} scale",
+            archive.dir().display(),
+            checked.len(),
+            spec.name,
+            spec.scale.name()
+        );
+    }
+    eprintln!("{} archived runs of {} verified", checked.len(), spec.name);
     Ok(())
 }
 

@@ -604,6 +604,7 @@ nao2,40,100,0.5,-20.0,0.001,sig,false
             spec: "t".into(),
             spec_hash: "h".into(),
             version: "v".into(),
+            numerics: crate::NUMERICS_VERSION,
             key: crate::grid::RunKey {
                 condition: "kuka2".into(),
                 schedule: "0.5".into(),

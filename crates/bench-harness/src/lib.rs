@@ -14,6 +14,7 @@
 //! results are never deleted. Plots use plotters' SVG backend, which needs no system fonts.
 
 pub mod analysis;
+pub mod archive;
 pub mod grid;
 pub mod paper;
 pub mod plot;
@@ -22,5 +23,17 @@ pub mod spec;
 pub mod store;
 pub mod tuning;
 
-/// Software version written into every result.
+/// Software version written into every result (provenance only: it identifies no numbers).
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The numerics version: what identifies the bits a training run produces. It is part of every
+/// run hash and spec hash and is written into every run record and results manifest; a stored
+/// run of another version is refused with an error, never reused.
+///
+/// Bump it in the same commit as any change that moves a bit of any run (learner, network
+/// kernels, kinematics, datasets, teacher, evaluation, a default hyperparameter), and pin the new
+/// digests in `tests/numerics.rs`, which fails when the bits of its pinned runs move while this
+/// constant stays. History (`docs/REPRODUCING.md`, "Numerics versions"):
+/// 1 — the learner and conditions as of the fidelity issue (semi-gradient critic by default,
+///     softplus activations, `nao4` at the Kofinas hand point).
+pub const NUMERICS_VERSION: u32 = 1;

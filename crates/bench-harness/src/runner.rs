@@ -6,10 +6,11 @@
 //! and shared read-only), so results are identical for any number of threads. A run another spec
 //! already trained with the same run hash is copied instead of trained (`reuse`).
 
+use crate::archive::Archive;
 use crate::grid::{RunKey, Shard, expand};
 use crate::spec::{Spec, fingerprint};
-use crate::store::{Store, StoreError};
-use feedfreq_cacla::{Event, Hyperparams, Run, RunConfig, TrainError};
+use crate::store::{RunRecord, Store, StoreError, Validated};
+use feedfreq_cacla::{EpochMetrics, Evaluation, Event, Hyperparams, Run, RunConfig, TrainError};
 use feedfreq_kinematics::{Condition, Datasets, Split};
 use feedfreq_teacher::{Schedule, StepCount};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -41,11 +42,15 @@ pub struct GridReport {
     pub selected: usize,
     /// Already finished before this execution.
     pub skipped: usize,
-    /// Taken from another spec's identical run.
+    /// Taken from another spec's identical run in `shared-runs/`.
     pub reused: usize,
+    /// Taken from the committed run archive.
+    pub archived: usize,
     pub completed: usize,
     /// Runs that stopped with an error; the others still finished and were saved.
     pub failed: Vec<(RunKey, String)>,
+    /// Damaged or foreign run files renamed aside (new path, why) and trained again.
+    pub rejected: Vec<(String, String)>,
     pub steps: u64,
     pub seconds: f64,
 }
@@ -128,6 +133,8 @@ pub struct GroupStatus {
     pub finished: usize,
     /// Not in the folder, but saved by another spec under the same run hash: taken, not trained.
     pub shared: usize,
+    /// Not in the folder nor in `shared-runs/`, but in the committed archive: taken, not trained.
+    pub archived: usize,
     /// Would be trained.
     pub to_train: usize,
 }
@@ -151,6 +158,8 @@ pub fn grid_status(store: &Store, stale: bool, spec: &Spec, runs: &[RunKey]) -> 
         let g = groups.last_mut().expect("pushed above");
         if !stale && store.is_finished(key) {
             g.finished += 1;
+        } else if store.is_archived(&run_hash(spec, key)) {
+            g.archived += 1;
         } else if store.is_shared(&run_hash(spec, key)) {
             g.shared += 1;
         } else {
@@ -174,13 +183,20 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
     let mut pending = Vec::new();
     for key in runs {
         let hash = run_hash(spec, &key);
+        if let Validated::MovedAside { path, reason } = store.validate(&key, spec.epochs)? {
+            report.rejected.push((path, reason));
+        }
         if store.is_finished(&key) {
             // Finished here (perhaps before runs were shared): offer it to other specs.
             store.share(&key, &hash)?;
             report.skipped += 1;
         } else if let Some(shared) = store.shared(&hash)?.filter(|_| options.reuse) {
+            if store.is_archived(&hash) {
+                report.archived += 1;
+            } else {
+                report.reused += 1;
+            }
             store.adopt(&key, shared)?;
-            report.reused += 1;
         } else {
             pending.push((key, hash));
         }
@@ -264,6 +280,141 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
     Ok(report)
 }
 
+/// Trains run `key` of `spec` on the condition's datasets `data`: the untrained agent's test
+/// evaluation and every epoch's metrics, exactly what its record keeps. `observer` sees every
+/// episode and epoch.
+pub fn train_run(
+    spec: &Spec,
+    key: &RunKey,
+    data: &Datasets,
+    mut observer: impl FnMut(Event<'_>),
+) -> Result<(Evaluation, Vec<EpochMetrics>), TrainError> {
+    let mut run = Run::new(run_config(spec, key), data)?;
+    // The search's per-trial budget (see `tuning`): a run whose ⌈δ/√var⌉ explodes stops with an
+    // error naming it instead of running for days; healthy runs take 0.2–3 actor updates per
+    // step, far below it, so no finished result depends on it.
+    run.limit_actor_updates_per_step(crate::tuning::ACTOR_UPDATES_PER_STEP);
+    let initial = run.evaluate(Split::Test)?;
+    let mut epochs = Vec::with_capacity(spec.epochs as usize);
+    for _ in 0..spec.epochs {
+        epochs.push(run.train_epoch(&mut observer)?);
+    }
+    Ok((initial, epochs))
+}
+
+/// One archived run retrained by [`verify_archived`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Verification {
+    pub key: RunKey,
+    pub run_hash: String,
+    /// `Err`: where the retrained run first differs from its record, or why it failed.
+    pub outcome: Result<(), String>,
+}
+
+/// Retrains `n` of `spec`'s archived runs, spread across conditions and schedules
+/// ([`crate::archive::spread`]), and compares each with its record bit for bit (see
+/// [`verify_records`]); fewer than `n` if fewer are archived.
+pub fn verify_archived(spec: &Spec, archive: &Archive, n: usize, jobs: usize) -> Vec<Verification> {
+    let archived: Vec<RunKey> = expand(spec)
+        .into_iter()
+        .filter(|k| archive.contains(&run_hash(spec, k)))
+        .collect();
+    let picked = crate::archive::spread(&archived, n)
+        .into_iter()
+        .map(|k| {
+            let record = archive
+                .get(&run_hash(spec, &k))
+                .expect("picked from the archive");
+            (k, record)
+        })
+        .collect();
+    verify_records(spec, picked, jobs)
+}
+
+/// Retrains each run of `spec` named in `records` on `jobs` threads (0: all cores) and compares
+/// it with its record bit for bit (the records' JSON, which round-trips every float exactly).
+/// One [`Verification`] per run, in key order.
+pub fn verify_records(
+    spec: &Spec,
+    mut records: Vec<(RunKey, &RunRecord)>,
+    jobs: usize,
+) -> Vec<Verification> {
+    records.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut datasets = BTreeMap::new();
+    for (key, _) in &records {
+        datasets.entry(key.condition.clone()).or_insert_with(|| {
+            Datasets::generate(
+                &Condition::by_name(&key.condition).expect("checked"),
+                spec.dataset_seed,
+            )
+        });
+    }
+    let check = |(key, record): &(RunKey, &RunRecord)| {
+        let outcome = match train_run(spec, key, &datasets[&key.condition], |_| {}) {
+            Err(e) => Err(format!("training failed: {e}")),
+            Ok((initial, epochs)) => first_difference(record, &initial, &epochs),
+        };
+        Verification {
+            key: key.clone(),
+            run_hash: run_hash(spec, key),
+            outcome,
+        }
+    };
+    let threads = match jobs {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        n => n,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool");
+    pool.install(|| {
+        use rayon::prelude::*;
+        records.par_iter().map(check).collect()
+    })
+}
+
+/// Where a retrained run first differs from `record`, compared as JSON (every float exactly).
+fn first_difference(
+    record: &RunRecord,
+    initial: &Evaluation,
+    epochs: &[EpochMetrics],
+) -> Result<(), String> {
+    if json(&record.initial) != json(initial) {
+        return Err(format!(
+            "the untrained evaluation differs: archived {}, retrained {}",
+            json(&record.initial),
+            json(initial)
+        ));
+    }
+    if record.epochs.len() != epochs.len() {
+        return Err(format!(
+            "{} epochs archived, {} retrained",
+            record.epochs.len(),
+            epochs.len()
+        ));
+    }
+    match record
+        .epochs
+        .iter()
+        .zip(epochs)
+        .find(|(a, b)| json(a) != json(b))
+    {
+        Some((a, b)) => Err(format!(
+            "epoch {} differs: archived {}, retrained {}",
+            a.epoch,
+            json(a),
+            json(b)
+        )),
+        None => Ok(()),
+    }
+}
+
+/// A value's JSON, for a bitwise comparison (serde_json round-trips every float exactly).
+fn json<T: Serialize>(value: &T) -> String {
+    serde_json::to_string(value).expect("metrics serialise")
+}
+
 /// Trains run `key` (whose run hash is `run_hash`), saves it and offers it to other specs.
 fn execute(
     spec: &Spec,
@@ -274,40 +425,27 @@ fn execute(
     steps: &AtomicU64,
     start: Instant,
 ) -> Result<(), String> {
-    let train = || -> Result<_, TrainError> {
-        let mut run = Run::new(run_config(spec, key), data)?;
-        // The search's per-trial budget (see `tuning`): a run whose ⌈δ/√var⌉ explodes stops
-        // with an error naming it instead of running for days; healthy runs take 0.2–3 actor
-        // updates per step, far below it, so no finished result depends on it.
-        run.limit_actor_updates_per_step(crate::tuning::ACTOR_UPDATES_PER_STEP);
-        let initial = run.evaluate(Split::Test)?;
-        let mut epochs = Vec::with_capacity(spec.epochs as usize);
-        // Progress is published every 64 episodes and at each epoch's end, so the shared bar
-        // and counter are touched rarely (no contention between workers in the hot loop).
-        let (mut episodes, mut local_steps) = (0u64, 0u64);
-        let mut observer = |event: Event<'_>| {
-            match event {
-                Event::Episode { steps: s } => {
-                    episodes += 1;
-                    local_steps += u64::from(s);
-                    if episodes < 64 {
-                        return;
-                    }
+    // Progress is published every 64 episodes and at each epoch's end, so the shared bar and
+    // counter are touched rarely (no contention between workers in the hot loop).
+    let (mut episodes, mut local_steps) = (0u64, 0u64);
+    let mut observer = |event: Event<'_>| {
+        match event {
+            Event::Episode { steps: s } => {
+                episodes += 1;
+                local_steps += u64::from(s);
+                if episodes < 64 {
+                    return;
                 }
-                Event::Epoch { .. } => {}
             }
-            let total = steps.fetch_add(local_steps, Ordering::Relaxed) + local_steps;
-            bar.inc(episodes);
-            (episodes, local_steps) = (0, 0);
-            let rate = total as f64 / start.elapsed().as_secs_f64().max(1e-9);
-            bar.set_message(format!("{rate:.0} steps/s"));
-        };
-        for _ in 0..spec.epochs {
-            epochs.push(run.train_epoch(&mut observer)?);
+            Event::Epoch { .. } => {}
         }
-        Ok((initial, epochs))
+        let total = steps.fetch_add(local_steps, Ordering::Relaxed) + local_steps;
+        bar.inc(episodes);
+        (episodes, local_steps) = (0, 0);
+        let rate = total as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        bar.set_message(format!("{rate:.0} steps/s"));
     };
-    let (initial, epochs) = train().map_err(|e| e.to_string())?;
+    let (initial, epochs) = train_run(spec, key, data, &mut observer).map_err(|e| e.to_string())?;
     store
         .save(&store.record(key.clone(), initial, epochs))
         .and_then(|()| store.share(key, run_hash))
@@ -403,9 +541,15 @@ mod tests {
     fn run_hashes_of_stored_runs_stay_put_and_charges_split_them() {
         let plain = spec("experiments/fig-nao2.toml");
         // Pinned: the hash under which the paper-scale run is stored in results/shared-runs/
-        // (it was computed before `steps_max_counts` existed). If it moves, every stored run is
-        // orphaned and reruns.
-        assert_eq!(run_hash(&plain, &key("0.5")), "990ec9fe16573eb1");
+        // and in the archive, under numerics version 1 (it was 990ec9fe16573eb1 while the hash
+        // mixed in the crate version instead). If it moves without a numerics bump, every
+        // stored and archived run is orphaned and reruns.
+        assert_eq!(
+            crate::NUMERICS_VERSION,
+            1,
+            "a numerics bump moves every run hash"
+        );
+        assert_eq!(run_hash(&plain, &key("0.5")), "ee05218876d9a4d9");
         for v in ["kept", "undo-as-step"] {
             let charged = spec(&format!("experiments/steps-max/fig-nao2-{v}.toml"));
             assert_ne!(
@@ -461,6 +605,7 @@ mod tests {
                 schedule: "0".into(),
                 finished: 1,
                 shared: 1,
+                archived: 0,
                 to_train: 18
             }
         );

@@ -509,16 +509,18 @@ impl Spec {
     }
 
     /// FNV-1a 64 of the resolved spec's canonical JSON (hyperparameter values included) and the
-    /// software version: results carry it so a changed spec is never mixed with old results.
+    /// numerics version: results carry it so a changed spec is never mixed with old results.
     pub fn hash(&self) -> String {
         fingerprint(&serde_json::to_string(self).expect("spec serialises"))
     }
 }
 
-/// FNV-1a 64 of `text` followed by the software version, as 16 hex digits.
+/// FNV-1a 64 of `text` followed by the numerics version ([`crate::NUMERICS_VERSION`]), as 16
+/// hex digits: a run or spec hash names the numbers of one numerics version only.
 pub fn fingerprint(text: &str) -> String {
+    let numerics = format!("numerics {}", crate::NUMERICS_VERSION);
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes().chain(crate::VERSION.bytes()) {
+    for b in text.bytes().chain(numerics.bytes()) {
         h ^= u64::from(b);
         h = h.wrapping_mul(0x0100_0000_01b3);
     }

@@ -9,11 +9,13 @@
 //! version). A spec that needs a run another spec already trained (Table 3 and the five
 //! condition figures share all 1,100 runs) takes that copy instead of training it again.
 
+use crate::archive::Archive;
 use crate::grid::RunKey;
 use crate::spec::Spec;
 use feedfreq_cacla::{EpochMetrics, Evaluation};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Everything one finished run produced; deterministic for a given spec, seed and build.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -22,6 +24,10 @@ pub struct RunRecord {
     pub spec: String,
     pub spec_hash: String,
     pub version: String,
+    /// [`crate::NUMERICS_VERSION`] of the build that trained it (0: saved before numerics
+    /// versions existed).
+    #[serde(default)]
+    pub numerics: u32,
     pub key: RunKey,
     /// Test-set evaluation of the untrained agent.
     pub initial: Evaluation,
@@ -34,6 +40,8 @@ struct Manifest {
     scale: String,
     spec_hash: String,
     version: String,
+    #[serde(default)]
+    numerics: u32,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -48,6 +56,16 @@ pub enum StoreError {
         dir: String,
         found: String,
         expected: String,
+    },
+    #[error(
+        "{dir} holds runs of numerics version {found} (0: older than numerics versions), and \
+         this build trains version {expected}, whose bits differ; they are not reused. Rerun \
+         with --fresh to train afresh (the old results are kept as {dir}.replaced-<time>)"
+    )]
+    Numerics {
+        dir: String,
+        found: u32,
+        expected: u32,
     },
 }
 
@@ -78,6 +96,17 @@ fn read_record(path: &Path) -> Result<Option<RunRecord>, StoreError> {
     }
 }
 
+/// What [`Store::validate`] found for one run.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Validated {
+    /// No file: the run is to train.
+    Absent,
+    /// An intact record of this spec's run.
+    Finished,
+    /// A damaged or foreign file, renamed to `path` (so the run is to train); `reason` says why.
+    MovedAside { path: String, reason: String },
+}
+
 /// One spec's folder of results at one scale.
 #[derive(Clone, Debug)]
 pub struct Store {
@@ -85,6 +114,8 @@ pub struct Store {
     shared: PathBuf,
     spec: String,
     hash: String,
+    /// Committed runs taken like `shared-runs/` (see [`Store::with_archive`]).
+    archive: Option<Arc<Archive>>,
 }
 
 impl Store {
@@ -100,11 +131,13 @@ impl Store {
             shared: results_root.join("shared-runs"),
             spec: spec.name.clone(),
             hash,
+            archive: None,
         };
         Ok((store, other))
     }
 
-    /// The spec hash in `dir`'s manifest, if it has one.
+    /// The spec hash in `dir`'s manifest, if it has one; an error if the manifest is of
+    /// another numerics version.
     fn manifest_hash(dir: &Path) -> Result<Option<String>, StoreError> {
         let manifest_path = dir.join("manifest.json");
         if !manifest_path.exists() {
@@ -112,6 +145,13 @@ impl Store {
         }
         let text = std::fs::read_to_string(&manifest_path).map_err(|e| io(&manifest_path, e))?;
         let found: Manifest = serde_json::from_str(&text).map_err(|e| io(&manifest_path, e))?;
+        if found.numerics != crate::NUMERICS_VERSION {
+            return Err(StoreError::Numerics {
+                dir: dir.display().to_string(),
+                found: found.numerics,
+                expected: crate::NUMERICS_VERSION,
+            });
+        }
         Ok(Some(found.spec_hash))
     }
 
@@ -120,13 +160,20 @@ impl Store {
         let dir = results_root.join(&spec.name).join(spec.scale.name());
         let hash = spec.hash();
         let manifest_path = dir.join("manifest.json");
-        if let Some(found) = Self::manifest_hash(&dir)?.filter(|found| *found != hash) {
-            if !fresh {
-                return Err(StoreError::Mismatch {
+        let replace = match Self::manifest_hash(&dir) {
+            Ok(found) => found
+                .filter(|found| *found != hash)
+                .map(|found| StoreError::Mismatch {
                     dir: dir.display().to_string(),
                     found,
-                    expected: hash,
-                });
+                    expected: hash.clone(),
+                }),
+            Err(e @ StoreError::Numerics { .. }) => Some(e),
+            Err(e) => return Err(e),
+        };
+        if let Some(refusal) = replace {
+            if !fresh {
+                return Err(refusal);
             }
             let secs = std::time::SystemTime::now()
                 .duration_since(std::time::UNIX_EPOCH)
@@ -140,6 +187,7 @@ impl Store {
             scale: spec.scale.name().into(),
             spec_hash: hash.clone(),
             version: crate::VERSION.into(),
+            numerics: crate::NUMERICS_VERSION,
         };
         let text = serde_json::to_string_pretty(&manifest).expect("manifest serialises");
         write_atomic(&manifest_path, text.as_bytes())?;
@@ -148,7 +196,21 @@ impl Store {
             shared: results_root.join("shared-runs"),
             spec: spec.name.clone(),
             hash,
+            archive: None,
         })
+    }
+
+    /// The same store, also taking runs from `archive` by run hash, exactly as it takes
+    /// `shared-runs/` (a run in both is the same run: its hash names its numbers).
+    pub fn with_archive(mut self, archive: Arc<Archive>) -> Store {
+        self.archive = Some(archive);
+        self
+    }
+
+    /// Whether run `run_hash` comes from the archive (and not from `shared-runs/`).
+    pub fn is_archived(&self, run_hash: &str) -> bool {
+        !self.shared_path(run_hash).exists()
+            && self.archive.as_ref().is_some_and(|a| a.contains(run_hash))
     }
 
     pub fn dir(&self) -> &Path {
@@ -168,20 +230,80 @@ impl Store {
         let Some(record) = read_record(&path)? else {
             return Ok(None);
         };
-        if record.spec_hash != self.hash || record.key != *key {
-            return Err(io(
-                &path,
-                format!(
-                    "belongs to spec hash {} / run {}, not {} / {key}",
-                    record.spec_hash, record.key, self.hash
-                ),
-            ));
+        match self.foreign(&record, key) {
+            Some(why) => Err(io(&path, why)),
+            None => Ok(Some(record)),
         }
-        Ok(Some(record))
     }
 
+    /// Why `record` is not run `key` of this store's spec, if it is not.
+    fn foreign(&self, record: &RunRecord, key: &RunKey) -> Option<String> {
+        if record.numerics != crate::NUMERICS_VERSION {
+            return Some(format!(
+                "trained under numerics version {}, this build trains version {}",
+                record.numerics,
+                crate::NUMERICS_VERSION
+            ));
+        }
+        (record.spec_hash != self.hash || record.key != *key).then(|| {
+            format!(
+                "belongs to spec hash {} / run {}, not {} / {key}",
+                record.spec_hash, record.key, self.hash
+            )
+        })
+    }
+
+    /// Whether run `key` has a file here (not checked; see [`Store::validate`]).
     pub fn is_finished(&self, key: &RunKey) -> bool {
         self.path(key).exists()
+    }
+
+    /// What the file of run `key` holds, read without changing anything: `Ok(None)` if there is
+    /// no file, `Ok(Some(Ok(())))` for an intact record of this spec's run with `epochs` epochs,
+    /// `Ok(Some(Err(why)))` for a file that does not parse, is another spec's or run's, of
+    /// another numerics version, or has another number of epochs.
+    pub fn check(
+        &self,
+        key: &RunKey,
+        epochs: u32,
+    ) -> Result<Option<Result<(), String>>, StoreError> {
+        let path = self.path(key);
+        let text = match std::fs::read_to_string(&path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(io(&path, e)),
+            Ok(text) => text,
+        };
+        Ok(Some(match serde_json::from_str::<RunRecord>(&text) {
+            Err(e) => Err(format!("does not parse as a run record ({e})")),
+            Ok(record) => match self.foreign(&record, key) {
+                Some(why) => Err(why),
+                None if record.epochs.len() != epochs as usize => Err(format!(
+                    "holds {} epochs, the spec asks for {epochs}",
+                    record.epochs.len()
+                )),
+                None => Ok(()),
+            },
+        }))
+    }
+
+    /// [`Store::check`] before a grid counts run `key` as finished; a damaged or foreign file is
+    /// renamed to `<file>.rejected-<unix time>` (never deleted), so that the run trains again.
+    pub fn validate(&self, key: &RunKey, epochs: u32) -> Result<Validated, StoreError> {
+        let why = match self.check(key, epochs)? {
+            None => return Ok(Validated::Absent),
+            Some(Ok(())) => return Ok(Validated::Finished),
+            Some(Err(why)) => why,
+        };
+        let path = self.path(key);
+        let secs = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        let aside = PathBuf::from(format!("{}.rejected-{secs}", path.display()));
+        std::fs::rename(&path, &aside).map_err(|e| io(&path, e))?;
+        Ok(Validated::MovedAside {
+            path: aside.display().to_string(),
+            reason: why,
+        })
     }
 
     pub fn save(&self, record: &RunRecord) -> Result<(), StoreError> {
@@ -189,21 +311,38 @@ impl Store {
         write_atomic(&self.path(&record.key), text.as_bytes())
     }
 
-    /// Whether some spec saved the run with hash `run_hash`.
+    /// Whether some spec saved the run with hash `run_hash` (in `shared-runs/` or the archive).
     pub fn is_shared(&self, run_hash: &str) -> bool {
         self.shared_path(run_hash).exists()
+            || self.archive.as_ref().is_some_and(|a| a.contains(run_hash))
     }
 
-    /// The run with hash `run_hash` as saved by any spec, if there is one.
+    /// The run with hash `run_hash` as saved by any spec, if there is one. A copy of another
+    /// numerics version (which its hash rules out unless the file was renamed) is an error.
     pub fn shared(&self, run_hash: &str) -> Result<Option<RunRecord>, StoreError> {
-        read_record(&self.shared_path(run_hash))
+        let path = self.shared_path(run_hash);
+        let record = match read_record(&path)? {
+            None => self.archive.as_ref().and_then(|a| a.get(run_hash)).cloned(),
+            found => found,
+        };
+        match record {
+            Some(r) if r.numerics != crate::NUMERICS_VERSION => Err(io(
+                &path,
+                format!(
+                    "trained under numerics version {}, this build trains version {}",
+                    r.numerics,
+                    crate::NUMERICS_VERSION
+                ),
+            )),
+            other => Ok(other),
+        }
     }
 
     /// Offers the finished run `key` to other specs under `run_hash`: its file is copied unless
-    /// a copy is there already.
+    /// a copy is there already (or the run is archived).
     pub fn share(&self, key: &RunKey, run_hash: &str) -> Result<(), StoreError> {
         let shared = self.shared_path(run_hash);
-        if shared.exists() {
+        if self.is_shared(run_hash) {
             return Ok(());
         }
         let path = self.path(key);
@@ -226,9 +365,93 @@ impl Store {
             spec: self.spec.clone(),
             spec_hash: self.hash.clone(),
             version: crate::VERSION.into(),
+            numerics: crate::NUMERICS_VERSION,
             key,
             initial,
             epochs,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::Scale;
+
+    fn spec() -> Spec {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        Spec::load(&root.join("experiments/fig-nao2.toml"), Scale::Quick, &root).unwrap()
+    }
+
+    fn key() -> RunKey {
+        RunKey {
+            condition: "nao2".into(),
+            schedule: "0".into(),
+            seed: 1,
+        }
+    }
+
+    #[test]
+    fn runs_of_another_numerics_version_are_refused_not_reused() {
+        let root = std::env::temp_dir().join(format!("feedfreq-numerics-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let spec = spec();
+        let store = Store::open(&root, &spec, false).unwrap();
+        let initial = Evaluation {
+            failure_rate: 1.0,
+            positioning_error: 0.5,
+            mean_episode_length: 20.0,
+        };
+        let mut record = store.record(key(), initial, Vec::new());
+        // A record of this version with the wrong number of epochs, then one of another version.
+        store.save(&record).unwrap();
+        assert!(
+            matches!(store.check(&key(), spec.epochs), Ok(Some(Err(why))) if why.contains("epochs"))
+        );
+        record.numerics = 0;
+        store.save(&record).unwrap();
+        let Ok(Some(Err(why))) = store.check(&key(), 0) else {
+            panic!("an old record must not check out");
+        };
+        assert!(why.contains("numerics version 0"), "{why}");
+        assert!(store.load(&key()).is_err());
+        // validate() sets it aside (never deletes) and the run counts as absent.
+        let Validated::MovedAside { path, .. } = store.validate(&key(), 0).unwrap() else {
+            panic!("expected the file set aside");
+        };
+        assert!(Path::new(&path).exists() && !store.is_finished(&key()));
+        assert_eq!(store.validate(&key(), 0).unwrap(), Validated::Absent);
+        // A folder whose manifest is of another version: a refusal naming both versions...
+        let manifest = store.dir().join("manifest.json");
+        let text = std::fs::read_to_string(&manifest).unwrap();
+        let old = text.replace(
+            &format!("\"numerics\": {}", crate::NUMERICS_VERSION),
+            "\"numerics\": 0",
+        );
+        assert_ne!(old, text);
+        std::fs::write(&manifest, old).unwrap();
+        match Store::open(&root, &spec, false) {
+            Err(StoreError::Numerics {
+                found, expected, ..
+            }) => {
+                assert_eq!((found, expected), (0, crate::NUMERICS_VERSION));
+            }
+            other => panic!("expected a numerics refusal, got {other:?}"),
+        }
+        assert!(Store::peek(&root, &spec).is_err());
+        // ... until --fresh, which keeps the old folder.
+        Store::open(&root, &spec, true).unwrap();
+        let kept = std::fs::read_dir(root.join("fig-nao2"))
+            .unwrap()
+            .filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .file_name()
+                    .to_string_lossy()
+                    .contains("replaced")
+            })
+            .count();
+        assert_eq!(kept, 1);
+        std::fs::remove_dir_all(&root).unwrap();
     }
 }

@@ -1,0 +1,167 @@
+//! The run archive end to end: runs added from a results folder are taken by a fresh folder
+//! instead of trained, `--verify` retrains them bit for bit and fails on a record that differs
+//! by one ulp, batches of another numerics version are never used, and a damaged run file in a
+//! results folder is set aside and retrained instead of counted as finished.
+
+mod common;
+use common::*;
+use feedfreq_bench_harness::archive::{Archive, ArchivedRun, BatchHeader, FORMAT, FORMAT_VERSION};
+use feedfreq_bench_harness::runner::run_hash;
+use feedfreq_bench_harness::spec::{Scale, Spec};
+use feedfreq_bench_harness::store::RunRecord;
+use std::path::Path;
+
+const SPEC: &str = "experiments/fig-nao2.toml";
+
+fn quick(results: &Path, archive: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["--scale", "quick", "--jobs", "2", "--archive"];
+    let archive = archive.to_str().unwrap();
+    args.push(archive);
+    args.extend_from_slice(extra);
+    reproduce(&root().join(SPEC), results, &args)
+}
+
+fn add(results: &Path, archive: &Path) -> std::process::Output {
+    run_ok(
+        xtask()
+            .args([
+                "archive",
+                "add",
+                SPEC,
+                "--scale",
+                "quick",
+                "--allow-dirty",
+                "--results",
+            ])
+            .arg(results)
+            .arg("--archive")
+            .arg(archive),
+    )
+}
+
+fn run_files(results: &Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
+    files(&results.join("fig-nao2/quick"))
+        .into_iter()
+        .filter(|(p, _)| p.to_string_lossy().contains("seed"))
+        .collect()
+}
+
+fn batches(archive: &Path) -> Vec<std::path::PathBuf> {
+    files(archive).into_iter().map(|(p, _)| p).collect()
+}
+
+#[test]
+fn archived_runs_are_taken_verified_and_never_reused_across_numerics() {
+    let scratch = Scratch::new("archive");
+    let (trained, fresh) = (scratch.path().join("trained"), scratch.path().join("fresh"));
+    let archive = scratch.path().join("archive");
+    quick(&trained, &archive, &[]);
+    let reference = run_files(&trained);
+    assert_eq!(reference.len(), 9);
+
+    // Added once; a second add finds nothing new and writes no second batch.
+    add(&trained, &archive);
+    assert_eq!(batches(&archive), [Path::new("fig-nao2/quick-1.jsonl.gz")]);
+    add(&trained, &archive);
+    assert_eq!(batches(&archive).len(), 1);
+    let index = Archive::open(&archive).unwrap();
+    assert_eq!(index.len(), 9);
+    assert!(index.batches()[0].header.commit.ends_with("-dirty"));
+
+    // A fresh folder takes all nine from the archive, after retraining two bit for bit, and
+    // ends with the same run files and analysis.
+    let out = quick(&fresh, &archive, &["--verify", "2"]);
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        log.contains("0 taken from other specs, 9 from the archive, 0 trained now"),
+        "{log}"
+    );
+    assert_eq!(run_files(&fresh), reference);
+    assert_eq!(
+        std::fs::read(fresh.join("fig-nao2/quick/fig-nao2.csv")).ok(),
+        std::fs::read(trained.join("fig-nao2/quick/fig-nao2.csv")).ok()
+    );
+
+    // One ulp changed in one archived metric: --verify over all nine fails, naming the run.
+    let tampered = scratch.path().join("tampered");
+    let spec = Spec::load(&root().join(SPEC), Scale::Quick, &root()).unwrap();
+    let mut runs: Vec<ArchivedRun> = Vec::new();
+    for (i, (_, bytes)) in reference.iter().enumerate() {
+        let mut record: RunRecord = serde_json::from_slice(bytes).unwrap();
+        let hash = run_hash(&spec, &record.key);
+        assert!(index.contains(&hash));
+        if i == 4 {
+            let e = &mut record.epochs[1];
+            e.positioning_error = f64::from_bits(e.positioning_error.to_bits() + 1);
+        }
+        runs.push(ArchivedRun {
+            run_hash: hash,
+            record,
+        });
+    }
+    Archive::write_batch(&tampered, "fig-nao2", "quick", "test", runs).unwrap();
+    let out = xtask()
+        .args([
+            "reproduce",
+            SPEC,
+            "--scale",
+            "quick",
+            "--verify",
+            "9",
+            "--results",
+        ])
+        .arg(scratch.path().join("r3"))
+        .arg("--archive")
+        .arg(&tampered)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(log.contains("epoch 2 differs"), "{log}");
+    assert!(
+        !scratch.path().join("r3/fig-nao2").exists(),
+        "nothing trained or taken"
+    );
+
+    // A batch of another numerics version is listed, never used: everything trains.
+    let stale = scratch.path().join("stale");
+    let header = BatchHeader {
+        format: FORMAT.into(),
+        format_version: FORMAT_VERSION,
+        numerics: feedfreq_bench_harness::NUMERICS_VERSION + 1,
+        spec: "fig-nao2".into(),
+        scale: "quick".into(),
+        commit: "test".into(),
+        runs: 0,
+    };
+    std::fs::create_dir_all(stale.join("fig-nao2")).unwrap();
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    std::io::Write::write_all(&mut gz, serde_json::to_string(&header).unwrap().as_bytes()).unwrap();
+    std::fs::write(
+        stale.join("fig-nao2/quick-1.jsonl.gz"),
+        gz.finish().unwrap(),
+    )
+    .unwrap();
+    let out = quick(&scratch.path().join("r4"), &stale, &[]);
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(log.contains("0 from the archive, 9 trained now"), "{log}");
+}
+
+#[test]
+fn a_damaged_run_file_is_set_aside_and_retrained() {
+    let scratch = Scratch::new("damaged");
+    let (results, archive) = (scratch.path().join("r"), scratch.path().join("none"));
+    quick(&results, &archive, &[]);
+    let reference = run_files(&results);
+    let victim = results.join("fig-nao2/quick").join(&reference[3].0);
+    std::fs::write(&victim, "{\"broken\": ").unwrap();
+    quick(&results, &archive, &[]);
+    // The run is back, bit for bit, and the damaged file is kept beside it.
+    assert_eq!(std::fs::read(&victim).unwrap(), reference[3].1);
+    let kept: Vec<_> = files(victim.parent().unwrap())
+        .into_iter()
+        .filter(|(p, _)| p.to_string_lossy().contains(".rejected-"))
+        .collect();
+    assert_eq!(kept.len(), 1);
+    assert_eq!(kept[0].1, b"{\"broken\": ");
+}
