@@ -104,3 +104,45 @@ fn killed_grid_resumes_to_identical_files() {
         assert!(ca == cb, "{} differs between the runs", pa.display());
     }
 }
+
+#[test]
+fn a_second_process_on_a_training_folder_is_refused() {
+    let scratch = Scratch::new("lock");
+    let results = scratch.path();
+    let grid = || {
+        let mut cmd = xtask();
+        cmd.args([
+            "reproduce",
+            "experiments/fig-nao4.toml",
+            "--scale",
+            "quick",
+            "--jobs",
+            "1",
+            "--results",
+        ])
+        .arg(results);
+        cmd
+    };
+    let mut first = grid().stderr(std::process::Stdio::null()).spawn().unwrap();
+    let lock = results.join("fig-nao4/quick/.lock");
+    let started = Instant::now();
+    while !lock.exists() && started.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // The file is created a moment before it is locked.
+    std::thread::sleep(Duration::from_millis(300));
+    let second = grid().output().unwrap();
+    let still_running = first.try_wait().unwrap().is_none();
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert!(
+        still_running,
+        "the first grid ended before the second started"
+    );
+    assert!(
+        !second.status.success(),
+        "two processes trained into one folder"
+    );
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert!(stderr.contains("is in use"), "{stderr}");
+}

@@ -183,6 +183,8 @@ fn run_spec(
         verify(&spec, archive, n, args.jobs)?;
     }
     let store = Store::open(results, &spec, args.fresh)?.with_archive(Arc::clone(archive));
+    // Held until the analysis is written: a second process on this folder is refused.
+    let _lock = store.lock(args.shard)?;
     let runs = feedfreq_bench_harness::grid::expand(&spec).len();
     eprintln!(
         "{} ({} scale): {} conditions x {} schedules x {} seeds = {runs} runs of {} epochs -> {}",

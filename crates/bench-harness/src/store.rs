@@ -67,6 +67,15 @@ pub enum StoreError {
         found: u32,
         expected: u32,
     },
+    #[error(
+        "{dir} is in use: another process is training {what} into it (lock {lock}); wait for \
+         it to finish, or split the grid with --shard K/N, whose shards may share a folder"
+    )]
+    Locked {
+        dir: String,
+        what: String,
+        lock: String,
+    },
 }
 
 pub(crate) fn io(path: &Path, e: impl std::fmt::Display) -> StoreError {
@@ -94,6 +103,13 @@ fn read_record(path: &Path) -> Result<Option<RunRecord>, StoreError> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(io(path, e)),
     }
+}
+
+/// An advisory lock on a results folder, held while a process trains into it (see
+/// [`Store::lock`]); released when dropped or when the process ends, however it ends.
+#[derive(Debug)]
+pub struct FolderLock {
+    _files: Vec<std::fs::File>,
 }
 
 /// What [`Store::validate`] found for one run.
@@ -175,6 +191,15 @@ impl Store {
             if !fresh {
                 return Err(refusal);
             }
+            // Never move a folder out from under a process still training into it.
+            let old = Store {
+                dir: dir.clone(),
+                shared: results_root.join("shared-runs"),
+                spec: spec.name.clone(),
+                hash: hash.clone(),
+                archive: None,
+            };
+            drop(old.lock(None)?);
             let secs = std::time::SystemTime::now()
                 .duration_since(std::time::UNIX_EPOCH)
                 .map_or(0, |d| d.as_secs());
@@ -215,6 +240,56 @@ impl Store {
 
     pub fn dir(&self) -> &Path {
         &self.dir
+    }
+
+    /// Takes the folder's advisory lock for training into it, or refuses at once if another
+    /// process holds it. Without a shard the lock is exclusive (`.lock`); shard K of N shares
+    /// `.lock` with the other shards (which write disjoint runs) and holds `.lock-shard-K-of-N`
+    /// alone, so two copies of one shard, or a whole grid beside its shards, are refused.
+    pub fn lock(&self, shard: Option<crate::grid::Shard>) -> Result<FolderLock, StoreError> {
+        let open = |name: &str| -> Result<(std::fs::File, PathBuf), StoreError> {
+            let path = self.dir.join(name);
+            std::fs::create_dir_all(&self.dir).map_err(|e| io(&self.dir, e))?;
+            let file = std::fs::OpenOptions::new()
+                .create(true)
+                .truncate(false)
+                .write(true)
+                .open(&path)
+                .map_err(|e| io(&path, e))?;
+            Ok((file, path))
+        };
+        let refuse = |path: &Path, what: String, e: std::fs::TryLockError| match e {
+            std::fs::TryLockError::WouldBlock => StoreError::Locked {
+                dir: self.dir.display().to_string(),
+                what,
+                lock: path.display().to_string(),
+            },
+            std::fs::TryLockError::Error(e) => io(path, e),
+        };
+        let (whole, whole_path) = open(".lock")?;
+        match shard {
+            None => {
+                whole
+                    .try_lock()
+                    .map_err(|e| refuse(&whole_path, "this grid or a shard of it".into(), e))?;
+                Ok(FolderLock {
+                    _files: vec![whole],
+                })
+            }
+            Some(sh) => {
+                whole
+                    .try_lock_shared()
+                    .map_err(|e| refuse(&whole_path, "the whole grid".into(), e))?;
+                let name = format!(".lock-shard-{}-of-{}", sh.index, sh.count);
+                let (own, own_path) = open(&name)?;
+                own.try_lock().map_err(|e| {
+                    refuse(&own_path, format!("shard {}/{}", sh.index, sh.count), e)
+                })?;
+                Ok(FolderLock {
+                    _files: vec![whole, own],
+                })
+            }
+        }
     }
     pub fn spec_hash(&self) -> &str {
         &self.hash
@@ -452,6 +527,33 @@ mod tests {
             })
             .count();
         assert_eq!(kept, 1);
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    #[test]
+    fn one_process_per_folder_and_one_per_shard() {
+        use crate::grid::Shard;
+        let root = std::env::temp_dir().join(format!("feedfreq-lock-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let store = Store::open(&root, &spec(), false).unwrap();
+        let shard = |index| Some(Shard { index, count: 2 });
+        let whole = store.lock(None).unwrap();
+        // (File locks conflict between open file descriptions, so this models a second process.)
+        assert!(matches!(store.lock(None), Err(StoreError::Locked { .. })));
+        assert!(matches!(
+            store.lock(shard(0)),
+            Err(StoreError::Locked { .. })
+        ));
+        drop(whole);
+        let zero = store.lock(shard(0)).unwrap();
+        let one = store.lock(shard(1)).unwrap();
+        assert!(matches!(
+            store.lock(shard(0)),
+            Err(StoreError::Locked { .. })
+        ));
+        assert!(matches!(store.lock(None), Err(StoreError::Locked { .. })));
+        drop((zero, one));
+        store.lock(None).unwrap();
         std::fs::remove_dir_all(&root).unwrap();
     }
 }
