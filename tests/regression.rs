@@ -4,7 +4,8 @@
 //!
 //! Tolerances: runs are bit-identical on one build and machine, so the bands only absorb
 //! floating-point differences between platforms: each effect within ±2 percentage points, each
-//! reference step count within 5 %, each p-value within a factor of 10^0.5, and the same rows.
+//! reference step count within 5 %, each p-value within a factor of 10^0.5, the same rows, the
+//! same cells present, and the significance and detrimental markers exactly.
 
 mod common;
 use common::*;
@@ -53,11 +54,24 @@ fn effect_sizes_stay_in_their_bands() {
             (Some(a), Some(b)) => assert!((a - b).abs() <= 0.05 * b, "reference steps: {row}"),
             (a, b) => assert_eq!(a.is_some(), b.is_some(), "reached: {row}"),
         }
-        if let (Some(a), Some(b)) = (num(&g[4]), num(&w[4])) {
-            assert!((a - b).abs() <= 2.0, "effect: {row}");
+        // A cell present on one side only is a failure, not a skip.
+        match (num(&g[4]), num(&w[4])) {
+            (Some(a), Some(b)) => assert!((a - b).abs() <= 2.0, "effect: {row}"),
+            (a, b) => assert_eq!(
+                a.is_some(),
+                b.is_some(),
+                "effect present on one side: {row}"
+            ),
         }
-        if let (Some(a), Some(b)) = (num(&g[5]), num(&w[5])) {
-            assert!((a.log10() - b.log10()).abs() <= 0.5, "p-value: {row}");
+        match (num(&g[5]), num(&w[5])) {
+            (Some(a), Some(b)) => assert!((a.log10() - b.log10()).abs() <= 0.5, "p-value: {row}"),
+            (a, b) => assert_eq!(
+                a.is_some(),
+                b.is_some(),
+                "p-value present on one side: {row}"
+            ),
         }
+        // The markers exactly: a significance flip inside the p band still fails.
+        assert_eq!(g[6..], w[6..], "significance / detrimental markers: {row}");
     }
 }
