@@ -124,7 +124,7 @@ fn a_second_process_on_a_training_folder_is_refused() {
         cmd
     };
     let mut first = grid().stderr(std::process::Stdio::null()).spawn().unwrap();
-    let lock = results.join("fig-nao4/quick/.lock");
+    let lock = results.join("fig-nao4/quick.lock");
     let started = Instant::now();
     while !lock.exists() && started.elapsed() < Duration::from_secs(60) {
         std::thread::sleep(Duration::from_millis(10));

@@ -75,7 +75,17 @@ nao2 = [90]
     };
     std::fs::write(&spec, text(r#"["csv"]"#)).unwrap();
     reproduce(&spec, &results, &[]);
-    assert_eq!(listing(), ["manifest.json", "mean_curves.csv", "tiny.csv"]);
+    assert_eq!(
+        listing(),
+        [
+            "manifest.json",
+            "mean_curves.csv",
+            "runs.csv",
+            "tiny-b-thresholded.csv",
+            "tiny-manifest.json",
+            "tiny.csv"
+        ]
+    );
     // Outputs are not part of the spec's identity: the runs are reused, the figures added.
     std::fs::write(&spec, text(r#"["svg", "markdown"]"#)).unwrap();
     let out = reproduce(&spec, &results, &[]);
@@ -85,15 +95,31 @@ nao2 = [90]
         [
             "manifest.json",
             "mean_curves.csv",
+            "runs.csv",
             "tiny-a-evolution.svg",
+            "tiny-b-thresholded.csv",
             "tiny-b-thresholded.svg",
             "tiny-divergence.md",
+            "tiny-manifest.json",
             "tiny-vs-paper.md",
             "tiny-vs-paper.svg",
             "tiny.csv",
             "tiny.md"
         ]
     );
+    // The analysis manifest: the resolved spec with its hyperparameter values, and provenance.
+    let manifest: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(results.join("tiny/paper/tiny-manifest.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        manifest["numerics"],
+        feedfreq_bench_harness::NUMERICS_VERSION
+    );
+    assert!(manifest["spec"]["hyperparams"]["nao2"]["actor_learning_rate"].is_number());
+    for key in ["commit", "rustc", "simd", "spec_hash"] {
+        assert!(manifest[key].is_string(), "{key}: {manifest}");
+    }
     // The paper has nao2's "best" row (not the 90 % one) and its L = 0.5 column.
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(

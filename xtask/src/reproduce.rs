@@ -245,8 +245,35 @@ fn run_spec(
         }
     }
     let outputs = analysis::analyse(&spec, &store).context("analysis")?;
+    let manifest = store.dir().join(format!("{}-manifest.json", spec.name));
+    write_atomic(&manifest, provenance(&spec).as_bytes())?;
     print_analysis(&spec, &outputs);
+    eprintln!("wrote {}", manifest.display());
     Ok(())
+}
+
+/// What produced an analysis, as JSON: the resolved spec (hyperparameter values included), the
+/// numerics version, the code, compiler and SIMD path. (Where this command took its runs from
+/// is printed, not stored: a resumed grid and an uninterrupted one write the same files.)
+fn provenance(spec: &Spec) -> String {
+    let commit = std::process::Command::new("git")
+        .current_dir(paths::root())
+        .args(["describe", "--always", "--dirty", "--abbrev=40"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .and_then(|o| String::from_utf8(o.stdout).ok())
+        .map_or_else(|| "unknown (no git)".to_owned(), |c| c.trim().to_owned());
+    let value = serde_json::json!({
+        "spec": spec,
+        "spec_hash": spec.hash(),
+        "numerics": feedfreq_bench_harness::NUMERICS_VERSION,
+        "version": feedfreq_bench_harness::VERSION,
+        "commit": commit,
+        "rustc": env!("FEEDFREQ_RUSTC_VERSION"),
+        "simd": format!("{:?}", feedfreq_nn::simd::isa()),
+    });
+    serde_json::to_string_pretty(&value).expect("provenance serialises")
 }
 
 /// Prints an analysis' table and comparison with the paper, and where its files went.

@@ -5,6 +5,7 @@
 //! Curves are the per-epoch test evaluations (the untrained evaluation is kept in each run file
 //! but, as in the paper, not part of the curves).
 
+use crate::export;
 use crate::grid::{RunKey, expand};
 use crate::plot::{self, CurveSeries, ThresholdSeries};
 use crate::runner::run_hash;
@@ -278,18 +279,30 @@ fn analyse_runs(
         }
     }
     out.write(dir.join("mean_curves.csv"), &curves_csv)?;
+    let records = runs
+        .iter()
+        .flat_map(|cr| cr.groups.iter().flat_map(|(_, records)| records))
+        .map(|r| (r, run_hash(spec, &r.key)));
+    out.write(dir.join("runs.csv"), &export::runs_csv(&spec.name, records))?;
     match spec.kind {
         Kind::EpisodeBounds | Kind::SearchSpace => {} // refused above
         Kind::EffectTable | Kind::Curves => {
             let mut table = EffectTable::default();
             let mut late = Vec::new();
+            let mut bars = Vec::new();
             for cr in &runs {
                 let groups = cr.curve_groups(spec.step_axis)?;
                 table.add_condition(&cr.condition, &groups, 0, &spec.thresholds[&cr.condition])?;
                 late.push((cr.condition.clone(), divergence::divergence(&groups, 0)?));
                 if spec.kind == Kind::Curves {
-                    figures(spec, cr, &groups, &dir, &mut out)?;
+                    bars.extend(figures(spec, cr, &groups, &dir, &mut out)?);
                 }
+            }
+            if spec.kind == Kind::Curves {
+                out.write(
+                    dir.join(format!("{}-b-thresholded.csv", spec.name)),
+                    &export::thresholded_csv(&bars),
+                )?;
             }
             let md = match axis_note(spec.step_axis) {
                 Some(note) => format!("{note}\n\n{}", table.to_markdown()),
@@ -472,13 +485,15 @@ fn learning_marks(
 }
 
 /// (a) and (b) figures of one condition.
+/// Draws figures (a) and (b) of one condition and returns the values behind (b).
 fn figures(
     spec: &Spec,
     cr: &ConditionRuns,
     groups: &[Group],
     dir: &std::path::Path,
     out: &mut Outputs,
-) -> Result<(), AnalysisError> {
+) -> Result<Vec<export::ThresholdRow>, AnalysisError> {
+    let mut bars = Vec::new();
     let means: Vec<MeanCurve> = groups
         .iter()
         .map(|g| MeanCurve::of(&g.curves))
@@ -507,6 +522,18 @@ fn figures(
                     c.test.p_value < 0.05 && c.mean_difference > 0.0,
                 ))
             }));
+            for ((g, s), sig) in groups.iter().zip(&per_group).zip(&significance) {
+                bars.push(export::ThresholdRow {
+                    condition: cr.condition.clone(),
+                    threshold: threshold.label(),
+                    reference_steps,
+                    schedule: g.label.clone(),
+                    mean_best_failure_rate: s.mean,
+                    sem: s.sem,
+                    p_value: sig.map(|(p, _)| p),
+                    detrimental: sig.map(|(_, d)| d),
+                });
+            }
             series_b.push(ThresholdSeries {
                 label: threshold.label(),
                 mean: per_group.iter().map(|s| s.mean).collect(),
@@ -544,7 +571,7 @@ fn figures(
             )
         },
     )?;
-    Ok(())
+    Ok(bars)
 }
 
 #[cfg(test)]

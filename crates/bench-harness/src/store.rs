@@ -243,12 +243,14 @@ impl Store {
     }
 
     /// Takes the folder's advisory lock for training into it, or refuses at once if another
-    /// process holds it. Without a shard the lock is exclusive (`.lock`); shard K of N shares
-    /// `.lock` with the other shards (which write disjoint runs) and holds `.lock-shard-K-of-N`
-    /// alone, so two copies of one shard, or a whole grid beside its shards, are refused.
+    /// process holds it. The lock files sit beside the folder: `<scale>.lock`, exclusive without
+    /// a shard; shard K of N shares it with the other shards (which write disjoint runs) and
+    /// holds `<scale>.lock-shard-K-of-N` alone, so two copies of one shard, or a whole grid
+    /// beside its shards, are refused.
     pub fn lock(&self, shard: Option<crate::grid::Shard>) -> Result<FolderLock, StoreError> {
-        let open = |name: &str| -> Result<(std::fs::File, PathBuf), StoreError> {
-            let path = self.dir.join(name);
+        // Beside the folder, not in it, so the folder holds results only.
+        let open = |suffix: &str| -> Result<(std::fs::File, PathBuf), StoreError> {
+            let path = PathBuf::from(format!("{}{suffix}", self.dir.display()));
             std::fs::create_dir_all(&self.dir).map_err(|e| io(&self.dir, e))?;
             let file = std::fs::OpenOptions::new()
                 .create(true)
@@ -281,6 +283,7 @@ impl Store {
                     .try_lock_shared()
                     .map_err(|e| refuse(&whole_path, "the whole grid".into(), e))?;
                 let name = format!(".lock-shard-{}-of-{}", sh.index, sh.count);
+
                 let (own, own_path) = open(&name)?;
                 own.try_lock().map_err(|e| {
                     refuse(&own_path, format!("shard {}/{}", sh.index, sh.count), e)
