@@ -24,7 +24,7 @@ pub struct TestResult {
 }
 
 /// Mid-ranks (1-based) of the pooled sample `x ++ y`, and the tie group sizes.
-fn pooled_ranks(x: &[f64], y: &[f64]) -> (Vec<f64>, Vec<usize>) {
+pub(crate) fn pooled_ranks(x: &[f64], y: &[f64]) -> (Vec<f64>, Vec<usize>) {
     let pooled: Vec<f64> = x.iter().chain(y).copied().collect();
     let mut order: Vec<usize> = (0..pooled.len()).collect();
     order.sort_by(|&a, &b| pooled[a].total_cmp(&pooled[b]));
