@@ -66,7 +66,13 @@ fn archived_runs_are_taken_verified_and_never_reused_across_numerics() {
     assert_eq!(batches(&archive).len(), 1);
     let index = Archive::open(&archive).unwrap();
     assert_eq!(index.len(), 9);
-    assert!(index.batches()[0].header.commit.ends_with("-dirty"));
+    // The batch names the commit (marked `-dirty` when the code had uncommitted changes).
+    let commit = &index.batches()[0].header.commit;
+    let sha = commit.strip_suffix("-dirty").unwrap_or(commit);
+    assert!(
+        sha.len() == 40 && sha.chars().all(|c| c.is_ascii_hexdigit()),
+        "{commit}"
+    );
 
     // A fresh folder takes all nine from the archive, after retraining two bit for bit, and
     // ends with the same run files and analysis.
@@ -164,4 +170,46 @@ fn a_damaged_run_file_is_set_aside_and_retrained() {
         .collect();
     assert_eq!(kept.len(), 1);
     assert_eq!(kept[0].1, b"{\"broken\": ");
+}
+
+/// The committed archive is the study's data release: every CI run retrains a few of its cheap
+/// paper-scale runs and fails unless they come out bit for bit, so a change that moves a bit of
+/// the learner without a numerics bump cannot land.
+#[test]
+fn the_committed_archive_reproduces_bit_for_bit() {
+    let archive = Archive::open(&root().join("archive")).unwrap();
+    let scratch = Scratch::new("committed");
+    for spec in ["fig-nao2", "fig-kuka2"] {
+        let held = archive
+            .batches()
+            .iter()
+            .filter(|b| b.header.spec == spec && b.header.scale == "paper")
+            .map(|b| b.header.runs)
+            .sum::<usize>();
+        if spec == "fig-kuka2" && held == 0 {
+            continue; // not archived yet
+        }
+        assert_eq!(
+            held, 220,
+            "{spec}: the archive should hold its whole paper-scale grid"
+        );
+        let out = run_ok(
+            xtask()
+                .args([
+                    "reproduce",
+                    spec,
+                    "--verify",
+                    "2",
+                    "--jobs",
+                    "2",
+                    "--results",
+                ])
+                .arg(scratch.path()),
+        );
+        let log = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            log.contains("0 taken from other specs, 220 from the archive, 0 trained now"),
+            "{log}"
+        );
+    }
 }
