@@ -83,6 +83,7 @@ nao2 = [90]
             "runs.csv",
             "tiny-b-thresholded.csv",
             "tiny-manifest.json",
+            "tiny-robust.csv",
             "tiny.csv"
         ]
     );
@@ -101,6 +102,8 @@ nao2 = [90]
             "tiny-b-thresholded.svg",
             "tiny-divergence.md",
             "tiny-manifest.json",
+            "tiny-robust.csv",
+            "tiny-robust.md",
             "tiny-vs-paper.md",
             "tiny-vs-paper.svg",
             "tiny.csv",

@@ -12,8 +12,8 @@ use crate::runner::run_hash;
 use crate::spec::{Kind, Output, Spec, axis_note, axis_title};
 use crate::store::{RunRecord, Store, StoreError, write_atomic};
 use feedfreq_stats::{
-    Curve, EffectTable, Group, MeanCurve, Outcome, StatsError, Summary, Threshold, divergence,
-    rank_sum, thresholded,
+    Curve, EffectTable, Group, MeanCurve, Outcome, RobustConfig, RobustTable, StatsError, Summary,
+    Threshold, divergence, rank_sum, thresholded,
 };
 use feedfreq_teacher::StepCount;
 use std::fmt::Write as _;
@@ -288,11 +288,19 @@ fn analyse_runs(
         Kind::EpisodeBounds | Kind::SearchSpace => {} // refused above
         Kind::EffectTable | Kind::Curves => {
             let mut table = EffectTable::default();
+            let mut robust = RobustTable::default();
             let mut late = Vec::new();
             let mut bars = Vec::new();
             for cr in &runs {
                 let groups = cr.curve_groups(spec.step_axis)?;
                 table.add_condition(&cr.condition, &groups, 0, &spec.thresholds[&cr.condition])?;
+                robust.add_condition(
+                    &cr.condition,
+                    &groups,
+                    0,
+                    &spec.thresholds[&cr.condition],
+                    &RobustConfig::default(),
+                )?;
                 late.push((cr.condition.clone(), divergence::divergence(&groups, 0)?));
                 if spec.kind == Kind::Curves {
                     bars.extend(figures(spec, cr, &groups, &dir, &mut out)?);
@@ -304,6 +312,14 @@ fn analyse_runs(
                     &export::thresholded_csv(&bars),
                 )?;
             }
+            out.write(
+                dir.join(format!("{}-robust.md", spec.name)),
+                &robust.to_markdown(),
+            )?;
+            out.write(
+                dir.join(format!("{}-robust.csv", spec.name)),
+                &robust.to_csv(),
+            )?;
             let md = match axis_note(spec.step_axis) {
                 Some(note) => format!("{note}\n\n{}", table.to_markdown()),
                 None => table.to_markdown(),

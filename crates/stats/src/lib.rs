@@ -22,6 +22,7 @@ pub mod learning_curve;
 pub mod multiple_comparisons;
 pub mod power;
 pub mod rank_sum;
+pub mod robust_table;
 pub mod summary;
 pub mod threshold;
 
@@ -33,5 +34,6 @@ pub use learning_curve::{Curve, Group, MeanCurve, area_under_curve};
 pub use multiple_comparisons::{benjamini_hochberg, holm};
 pub use power::{PowerConfig, agents_for_power, rank_sum_power};
 pub use rank_sum::{TestResult, mann_whitney_u, rank_sum};
+pub use robust_table::{RobustCell, RobustConfig, RobustTable};
 pub use summary::{Effect, StatsError, Summary, effect};
 pub use threshold::{Comparison, Outcome, Threshold, thresholded};

@@ -38,6 +38,8 @@ pub struct Comparison {
     /// mean − baseline mean (fraction; × 100 for percentage points).
     pub mean_difference: f64,
     pub test: TestResult,
+    /// The agents' thresholded failure rates behind `summary`, in agent order.
+    pub values: Vec<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -50,6 +52,8 @@ pub enum Outcome {
         /// The L that reached it first (`None` for "best").
         fastest: Option<String>,
         baseline: Summary,
+        /// The baseline agents' thresholded failure rates, in agent order.
+        baseline_values: Vec<f64>,
         /// Every group but the baseline, in input order.
         comparisons: Vec<Comparison>,
         /// Best failure rates of every group, baseline included, in input order (for plots).
@@ -106,6 +110,7 @@ pub fn thresholded(
                 summary,
                 mean_difference: summary.mean - base.mean,
                 test: rank_sum(&values, &base_values)?,
+                values,
             });
         }
     }
@@ -113,6 +118,7 @@ pub fn thresholded(
         reference_steps: reference,
         fastest,
         baseline: base,
+        baseline_values: base_values,
         comparisons,
         per_group,
     })
