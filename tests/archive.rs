@@ -172,7 +172,7 @@ fn a_damaged_run_file_is_set_aside_and_retrained() {
     assert_eq!(kept[0].1, b"{\"broken\": ");
 }
 
-/// The committed archive is the study's data release: every CI run retrains a few of its cheap
+/// The committed archive is the study's data release: every CI run retrains two of its cheap
 /// paper-scale runs and fails unless they come out bit for bit, so a change that moves a bit of
 /// the learner without a numerics bump cannot land.
 #[test]
@@ -186,9 +186,6 @@ fn the_committed_archive_reproduces_bit_for_bit() {
             .filter(|b| b.header.spec == spec && b.header.scale == "paper")
             .map(|b| b.header.runs)
             .sum::<usize>();
-        if spec == "fig-kuka2" && held == 0 {
-            continue; // not archived yet
-        }
         assert_eq!(
             held, 220,
             "{spec}: the archive should hold its whole paper-scale grid"
