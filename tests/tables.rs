@@ -102,6 +102,7 @@ nao2 = [90]
             "tiny-b-thresholded.svg",
             "tiny-divergence.md",
             "tiny-manifest.json",
+            "tiny-poi-nao2.svg",
             "tiny-robust.csv",
             "tiny-robust.md",
             "tiny-vs-paper.md",

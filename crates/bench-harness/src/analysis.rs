@@ -316,6 +316,9 @@ fn analyse_runs(
                 dir.join(format!("{}-robust.md", spec.name)),
                 &robust.to_markdown(),
             )?;
+            for cr in &runs {
+                poi_figure(spec, &cr.condition, &robust, &dir, &mut out)?;
+            }
             out.write(
                 dir.join(format!("{}-robust.csv", spec.name)),
                 &robust.to_csv(),
@@ -501,6 +504,59 @@ fn learning_marks(
 }
 
 /// (a) and (b) figures of one condition.
+/// The probability-of-improvement figure of one condition, `<spec>-poi-<condition>.svg`.
+fn poi_figure(
+    spec: &Spec,
+    condition: &str,
+    robust: &RobustTable,
+    dir: &Path,
+    out: &mut Outputs,
+) -> Result<(), AnalysisError> {
+    let cells: Vec<_> = robust
+        .cells
+        .iter()
+        .filter(|c| c.condition == condition)
+        .collect();
+    let labels: Vec<String> = spec
+        .schedules
+        .iter()
+        .skip(1)
+        .map(|s| s.label.clone())
+        .collect();
+    let mut thresholds: Vec<&str> = Vec::new();
+    for c in &cells {
+        if !thresholds.contains(&c.threshold.as_str()) {
+            thresholds.push(&c.threshold);
+        }
+    }
+    let series: Vec<plot::PoiSeries> = thresholds
+        .iter()
+        .map(|t| plot::PoiSeries {
+            threshold: (*t).to_owned(),
+            intervals: labels
+                .iter()
+                .map(|l| {
+                    cells
+                        .iter()
+                        .find(|c| c.threshold == *t && &c.label == l)
+                        .map(|c| (c.poi.estimate, c.poi.low, c.poi.high))
+                })
+                .collect(),
+        })
+        .collect();
+    out.plot(
+        dir.join(format!("{}-poi-{condition}.svg", spec.name)),
+        |path| {
+            plot::probability_of_improvement(
+                path,
+                &format!("{condition}: probability of improvement over L = 0 (95 % CI)"),
+                &labels,
+                &series,
+            )
+        },
+    )
+}
+
 /// Draws figures (a) and (b) of one condition and returns the values behind (b).
 fn figures(
     spec: &Spec,

@@ -544,3 +544,83 @@ mod tests {
         assert_eq!(tick_label(0.001_234_9), "0.00123");
     }
 }
+
+/// One threshold's probabilities of improvement over L = 0 on the PoI figure.
+#[derive(Debug)]
+pub struct PoiSeries {
+    /// `10` (percent) or `best`.
+    pub threshold: String,
+    /// Per L of the figure's rows: (estimate, low, high), `None` where the row has no cell.
+    pub intervals: Vec<Option<(f64, f64, f64)>>,
+}
+
+/// The probability of improvement over L = 0 in the style of rliable's plot: one row per L,
+/// one horizontal 95 % interval per threshold, the point estimate on it; the dashed line at 0.5
+/// is "no better, no worse"; right of it the L helps.
+pub fn probability_of_improvement(
+    path: &Path,
+    title: &str,
+    labels: &[String],
+    series: &[PoiSeries],
+) -> PlotResult {
+    let e = err(path);
+    let rows = labels.len();
+    let root = SVGBackend::new(path, (900, 120 + 45 * rows as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0f64..1.0, -0.5f64..rows as f64 - 0.5)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc("P(an agent at L fails less than one at L = 0)")
+        .y_desc("ask likelihood L")
+        .y_labels(rows)
+        .y_label_formatter(&|y| category_label(labels, *y))
+        .draw()
+        .map_err(&e)?;
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            vec![(0.5, -0.5), (0.5, rows as f64 - 0.5)],
+            BLACK.mix(0.5).stroke_width(1),
+        )))
+        .map_err(&e)?;
+    let k = series.len();
+    for (j, s) in series.iter().enumerate() {
+        let c = Palette99::pick(j).to_rgba();
+        let dy = if k > 1 {
+            (j as f64 / (k - 1) as f64 - 0.5) * 0.6
+        } else {
+            0.0
+        };
+        let points: Vec<(f64, f64, f64, f64)> = s
+            .intervals
+            .iter()
+            .enumerate()
+            .filter_map(|(i, v)| v.map(|(m, lo, hi)| (i as f64 + dy, m, lo, hi)))
+            .collect();
+        chart
+            .draw_series(points.iter().map(|&(y, m, lo, hi)| {
+                ErrorBar::new_horizontal(y, lo, m, hi, c.stroke_width(2), 6)
+            }))
+            .map_err(&e)?
+            .label(if s.threshold == "best" {
+                "best".to_owned()
+            } else {
+                format!("{} %", s.threshold)
+            })
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|&(y, m, _, _)| Circle::new((m, y), 3, c.filled())),
+            )
+            .map_err(&e)?;
+    }
+    legend(&mut chart, SeriesLabelPosition::LowerRight).map_err(&e)?;
+    root.present().map_err(&e)
+}
