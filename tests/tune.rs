@@ -99,3 +99,22 @@ fn a_search_under_the_residual_reading_writes_a_residual_set() {
         feedfreq_cacla::CriticGradient::Residual
     );
 }
+
+/// Hyperopt's treatment of failed trials is an option, and the chosen set says it was used.
+#[test]
+fn a_search_keeping_failed_trials_as_worst_says_so_in_its_set() {
+    let scratch = Scratch::new("tune-worst");
+    tune(scratch.path(), "2", &["--failed-trials", "worst"]);
+    let set = feedfreq_cacla::Hyperparams::load(&scratch.path().join("nao2.toml")).unwrap();
+    assert!(
+        set.provenance
+            .contains("failed trials kept as the worst loss"),
+        "{}",
+        set.provenance
+    );
+    let out = xtask()
+        .args(["tune", "--condition", "nao2", "--failed-trials", "ignored"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+}

@@ -4,6 +4,7 @@ use crate::paths;
 use anyhow::{Context, Result, bail};
 use feedfreq_bench_harness::tuning::{self, Method, SearchConfig};
 use feedfreq_cacla::{CriticGradient, Hyperparams};
+use feedfreq_hpo::FailedTrials;
 use feedfreq_kinematics::Condition;
 use std::path::PathBuf;
 
@@ -42,6 +43,11 @@ pub struct TuneArgs {
     /// into its own --out-dir. `--score FILE` uses the file's own `critic_gradient`.
     #[arg(long, default_value = "semi", value_parser = ["semi", "residual"])]
     critic_gradient: String,
+    /// What TPE makes of a failed trial (diverged, or over its actor-update budget): `dropped`
+    /// from its model (every committed search), or kept as the `worst` loss, as Hyperopt's
+    /// tpe.suggest keeps a trial without a loss. Search each into its own --out-dir.
+    #[arg(long, default_value = "dropped", value_parser = ["dropped", "worst"])]
+    failed_trials: String,
     /// Folder of the trial log and chosen set (default experiments/hyperparams).
     #[arg(long, default_value = "experiments/hyperparams")]
     out_dir: PathBuf,
@@ -129,10 +135,15 @@ pub fn run(args: &TuneArgs) -> Result<()> {
     let space = tuning::table2_space();
     let mut hp = tuning::hyperparams_of(&space, &trials[best_trial].point, cfg.critic_gradient);
     hp.provenance = format!(
-        "cargo xtask tune: {} over Table 2 for the {} critic gradient, {} trials of {epochs} epochs at L = 0, \
+        "cargo xtask tune: {} over Table 2 for the {} critic gradient{}, {} trials of {epochs} epochs at L = 0, \
          search seed {}, batch {}; best trial {best_trial}, validation positioning error {best_loss} (mean of {} agents)",
         args.method,
         args.critic_gradient,
+        if cfg.failed_trials == FailedTrials::Worst {
+            ", failed trials kept as the worst loss"
+        } else {
+            ""
+        },
         trials.len(),
         args.seed,
         args.batch,
@@ -157,10 +168,20 @@ pub fn run(args: &TuneArgs) -> Result<()> {
         args.seed,
         args.batch,
         args.seeds_per_trial,
-        if cfg.critic_gradient.is_semi() {
-            String::new()
-        } else {
-            format!(" --critic-gradient {}", args.critic_gradient)
+        match (
+            cfg.critic_gradient.is_semi(),
+            cfg.failed_trials == FailedTrials::Worst
+        ) {
+            (true, false) => String::new(),
+            (semi, worst) => format!(
+                "{}{}",
+                if semi {
+                    String::new()
+                } else {
+                    format!(" --critic-gradient {}", args.critic_gradient)
+                },
+                if worst { " --failed-trials worst" } else { "" }
+            ),
         },
         args.method,
         tuning::ACTOR_UPDATES_PER_STEP,
@@ -199,6 +220,11 @@ fn search_config(
         dataset_seed: 0,
         actor_updates_per_step: tuning::ACTOR_UPDATES_PER_STEP,
         critic_gradient: critic_gradient(args),
+        failed_trials: if args.failed_trials == "worst" {
+            FailedTrials::Worst
+        } else {
+            FailedTrials::Dropped
+        },
     }
 }
 

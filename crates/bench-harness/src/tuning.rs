@@ -14,12 +14,16 @@
 //! without finishing one epoch). Each agent of a trial may take at most
 //! [`ACTOR_UPDATES_PER_STEP`] actor updates per environment step it could take
 //! (`epochs × N_train × Steps_max`); a trial that runs out, like one that diverges, fails: its
-//! objective is left empty and TPE ignores it, as Hyperopt ignores failed trials. The budget is a
+//! objective is left empty and TPE drops it from its model (`FailedTrials::Dropped`, the
+//! default and what every committed search used) or, with `FailedTrials::Worst`, keeps it as an
+//! infinitely bad trial, which is what Hyperopt's `tpe.suggest` does with a trial that has no loss. The budget is a
 //! count, not a time, so the log stays deterministic.
 
 use crate::store::{StoreError, write_atomic};
 use feedfreq_cacla::{CriticGradient, Hyperparams, NetworkSpec, Run, RunConfig};
-use feedfreq_hpo::{Distribution, Point, Space, TpeSettings, Trial, random_point, suggest};
+use feedfreq_hpo::{
+    Distribution, FailedTrials, Point, Space, TpeSettings, Trial, random_point, suggest,
+};
 use feedfreq_kinematics::{Condition, Datasets};
 use feedfreq_nn::Activation;
 use feedfreq_teacher::Schedule;
@@ -49,6 +53,9 @@ pub struct SearchConfig {
     /// The learner reading the search tunes for (not a searched dimension: a set belongs to the
     /// learner it was searched with).
     pub critic_gradient: CriticGradient,
+    /// What TPE makes of a failed trial: dropped from its model (feedfreq's searches so far) or
+    /// kept as the worst loss, as Hyperopt keeps it.
+    pub failed_trials: FailedTrials,
 }
 
 /// Actor updates allowed per environment step of a trial's maximum length (see the module docs).
@@ -321,7 +328,10 @@ pub fn search(
         })?;
     // Resume only at round boundaries, so the log matches an unbroken search.
     trials.truncate(trials.len() / cfg.batch * cfg.batch);
-    let settings = TpeSettings::default();
+    let settings = TpeSettings {
+        failed: cfg.failed_trials,
+        ..TpeSettings::default()
+    };
     while trials.len() < cfg.trials {
         let start = trials.len();
         let count = cfg.batch.min(cfg.trials - start);
@@ -428,6 +438,7 @@ mod tests {
             dataset_seed: 0,
             actor_updates_per_step: ACTOR_UPDATES_PER_STEP,
             critic_gradient: CriticGradient::Semi,
+            failed_trials: FailedTrials::Dropped,
         };
         let (broken, unbroken) = (dir.join("broken.csv"), dir.join("unbroken.csv"));
         search(&cfg(2), &broken, &mut |_| {}).unwrap();
@@ -461,6 +472,7 @@ mod tests {
             dataset_seed: 0,
             actor_updates_per_step: per_step,
             critic_gradient: CriticGradient::Semi,
+            failed_trials: FailedTrials::Dropped,
         };
         let mut failed = None;
         let none = search(&cfg(0), &dir.join("none.csv"), &mut |r| {
@@ -497,6 +509,7 @@ mod tests {
             actor_updates_per_step: ACTOR_UPDATES_PER_STEP,
             // The search's own learner reading reaches the objective.
             critic_gradient: CriticGradient::Residual,
+            failed_trials: FailedTrials::Dropped,
         };
         let trials = search(&cfg, &dir.join("log.csv"), &mut |_| {}).unwrap();
         let space = table2_space();

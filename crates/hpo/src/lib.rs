@@ -17,4 +17,4 @@ pub mod space;
 pub mod tpe;
 
 pub use space::{Distribution, Param, Point, Space};
-pub use tpe::{TpeSettings, Trial, random_point, suggest};
+pub use tpe::{FailedTrials, TpeSettings, Trial, random_point, suggest};

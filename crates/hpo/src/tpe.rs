@@ -15,6 +15,20 @@ use crate::random::unit;
 use crate::space::{Distribution, Point, Space};
 use rand_chacha::ChaCha8Rng;
 
+/// What TPE does with a trial that produced no loss (it failed, e.g. diverged).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FailedTrials {
+    /// Left out of the model entirely: neither counted towards the startup trials nor among the
+    /// "above" observations (feedfreq's searches before this option existed).
+    #[default]
+    Dropped,
+    /// Kept, with an infinite loss, as Hyperopt's `tpe.suggest` keeps a finished trial without
+    /// a loss (hyperopt 0.2.7, `tpe.py`: "associate infinite loss to new/running/failed jobs"):
+    /// it counts towards the startup trials and towards n in `ceil(γ √n)`, and its point joins
+    /// the "above" group, so TPE learns to avoid where trials fail. A NaN loss is treated so too.
+    Worst,
+}
+
 /// Hyperopt's `tpe.suggest` defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TpeSettings {
@@ -23,6 +37,7 @@ pub struct TpeSettings {
     pub prior_weight: f64,
     pub n_ei_candidates: usize,
     pub linear_forgetting: usize,
+    pub failed: FailedTrials,
 }
 
 impl Default for TpeSettings {
@@ -33,6 +48,7 @@ impl Default for TpeSettings {
             prior_weight: 1.0,
             n_ei_candidates: 24,
             linear_forgetting: 25,
+            failed: FailedTrials::Dropped,
         }
     }
 }
@@ -78,7 +94,13 @@ pub fn suggest(
     let ok: Vec<(usize, f64)> = history
         .iter()
         .enumerate()
-        .filter_map(|(i, t)| t.loss.filter(|l| l.is_finite()).map(|l| (i, l)))
+        .filter_map(
+            |(i, t)| match (t.loss.filter(|l| l.is_finite()), settings.failed) {
+                (Some(l), _) => Some((i, l)),
+                (None, FailedTrials::Worst) => Some((i, f64::INFINITY)),
+                (None, FailedTrials::Dropped) => None,
+            },
+        )
         .collect();
     if ok.len() < settings.n_startup_trials {
         return random_point(space, rng);
@@ -283,5 +305,79 @@ mod tests {
             assert_eq!(p[3].is_some(), p[2] != Some(0.0));
         }
         assert!(saw_inactive);
+    }
+
+    /// 1-D space: losses fall towards x = 0.5 from the left; every trial with x > 0.6 failed.
+    fn failing_history() -> (Space, Vec<Trial>) {
+        let mut space = Space::default();
+        space.add(
+            "x",
+            Distribution::Uniform {
+                low: 0.0,
+                high: 1.0,
+            },
+        );
+        let history = (0..40)
+            .map(|i| {
+                let x = f64::from(i) / 40.0;
+                Trial {
+                    point: vec![Some(x)],
+                    loss: (x <= 0.6).then(|| (x - 0.5).abs()),
+                }
+            })
+            .collect();
+        (space, history)
+    }
+
+    #[test]
+    fn failed_trials_kept_as_worst_steer_tpe_away_as_hyperopt_does() {
+        let (space, history) = failing_history();
+        let share_in_failed_region = |failed| {
+            let settings = TpeSettings {
+                failed,
+                ..TpeSettings::default()
+            };
+            let n = 400;
+            (0..n)
+                .filter(|&i| {
+                    let p = suggest(&space, &history, &settings, &mut stream(3, i));
+                    p[0].unwrap() > 0.6
+                })
+                .count() as f64
+                / n as f64
+        };
+        let dropped = share_in_failed_region(FailedTrials::Dropped);
+        let worst = share_in_failed_region(FailedTrials::Worst);
+        assert!(
+            worst < 0.5 * dropped,
+            "proposals in the failed region: dropped {dropped}, worst {worst}"
+        );
+        // Counted towards the startup trials: 10 finished + 10 failed is past Dropped's random
+        // phase only for Worst.
+        let short: Vec<Trial> = history.iter().skip(10).take(25).cloned().collect();
+        assert_eq!(short.iter().filter(|t| t.loss.is_some()).count(), 15);
+        let settings = |failed| TpeSettings {
+            failed,
+            ..TpeSettings::default()
+        };
+        let random = random_point(&space, &mut stream(9, 0));
+        assert_eq!(
+            suggest(
+                &space,
+                &short,
+                &settings(FailedTrials::Dropped),
+                &mut stream(9, 0)
+            ),
+            random
+        );
+        assert_ne!(
+            suggest(
+                &space,
+                &short,
+                &settings(FailedTrials::Worst),
+                &mut stream(9, 0)
+            ),
+            random
+        );
     }
 }
