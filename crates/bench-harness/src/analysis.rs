@@ -572,11 +572,7 @@ fn figures(
         .collect::<Result<_, _>>()?;
     let mut markers = Vec::new();
     let mut series_b = Vec::new();
-    let all = spec.thresholds[&cr.condition]
-        .iter()
-        .map(|&t| Threshold::Rate(t))
-        .chain([Threshold::Best]);
-    for threshold in all {
+    for threshold in Threshold::rows(&spec.thresholds[&cr.condition]) {
         if let Outcome::Reached {
             reference_steps,
             comparisons,

@@ -169,6 +169,24 @@ pub fn grid_status(store: &Store, stale: bool, spec: &Spec, runs: &[RunKey]) -> 
     groups
 }
 
+/// The datasets of every condition among `keys`, generated once each (shared read-only by
+/// the runs of a condition).
+fn datasets_of<'a>(
+    spec: &Spec,
+    keys: impl Iterator<Item = &'a RunKey>,
+) -> BTreeMap<String, Datasets> {
+    let mut datasets = BTreeMap::new();
+    for key in keys {
+        datasets.entry(key.condition.clone()).or_insert_with(|| {
+            Datasets::generate(
+                &Condition::by_name(&key.condition).expect("checked by the spec"),
+                spec.dataset_seed,
+            )
+        });
+    }
+    datasets
+}
+
 /// Runs every pending run of `spec` (or of its shard) and saves each as it finishes.
 pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<GridReport, GridError> {
     let mut runs = expand(spec);
@@ -204,15 +222,7 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
     if pending.is_empty() {
         return Ok(report);
     }
-    let mut datasets = BTreeMap::new();
-    for (key, _) in &pending {
-        datasets.entry(key.condition.clone()).or_insert_with(|| {
-            Datasets::generate(
-                &Condition::by_name(&key.condition).expect("checked"),
-                spec.dataset_seed,
-            )
-        });
-    }
+    let datasets = datasets_of(spec, pending.iter().map(|(k, _)| k));
     // Longest runs first, handed out one at a time from a shared counter: the last runs to
     // finish are the short ones, so no core idles while a long run finishes alone (the order
     // changes no result). A counter rather than rayon's splitting, which would start a second
@@ -340,15 +350,7 @@ pub fn verify_records(
     jobs: usize,
 ) -> Vec<Verification> {
     records.sort_by(|a, b| a.0.cmp(&b.0));
-    let mut datasets = BTreeMap::new();
-    for (key, _) in &records {
-        datasets.entry(key.condition.clone()).or_insert_with(|| {
-            Datasets::generate(
-                &Condition::by_name(&key.condition).expect("checked"),
-                spec.dataset_seed,
-            )
-        });
-    }
+    let datasets = datasets_of(spec, records.iter().map(|(k, _)| k));
     let check = |(key, record): &(RunKey, &RunRecord)| {
         let outcome = match train_run(spec, key, &datasets[&key.condition], |_| {}) {
             Err(e) => Err(format!("training failed: {e}")),

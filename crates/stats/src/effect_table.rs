@@ -67,12 +67,7 @@ impl EffectTable {
         baseline: usize,
         thresholds: &[f64],
     ) -> Result<(), StatsError> {
-        let all: Vec<Threshold> = thresholds
-            .iter()
-            .map(|&t| Threshold::Rate(t))
-            .chain([Threshold::Best])
-            .collect();
-        for threshold in all {
+        for threshold in Threshold::rows(thresholds) {
             let row = match thresholded(groups, baseline, threshold)? {
                 Outcome::NotReached => Row {
                     condition: condition.into(),

@@ -108,12 +108,8 @@ impl RobustTable {
         thresholds: &[f64],
         config: &RobustConfig,
     ) -> Result<(), StatsError> {
-        let all = thresholds
-            .iter()
-            .map(|&t| Threshold::Rate(t))
-            .chain([Threshold::Best]);
         let mut cells = Vec::new();
-        for threshold in all {
+        for threshold in Threshold::rows(thresholds) {
             let Outcome::Reached {
                 baseline_values,
                 comparisons,

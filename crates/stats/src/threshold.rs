@@ -29,6 +29,16 @@ impl Threshold {
     }
 }
 
+impl Threshold {
+    /// The rows of one condition's table: each rate (fractions) in order, then "best".
+    pub fn rows(rates: &[f64]) -> impl Iterator<Item = Threshold> + '_ {
+        rates
+            .iter()
+            .map(|&t| Threshold::Rate(t))
+            .chain([Threshold::Best])
+    }
+}
+
 /// One L against the baseline at one threshold.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Comparison {
