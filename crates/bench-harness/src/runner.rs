@@ -85,7 +85,8 @@ pub fn run_config(spec: &Spec, key: &RunKey) -> RunConfig {
 /// What determines a run's numbers; its fingerprint is the run hash of [`crate::store`].
 #[derive(Serialize)]
 struct RunIdentity<'a> {
-    condition: &'a str,
+    /// [`Condition::identity`]: the task's content, not its name.
+    condition: String,
     hyperparams: Hyperparams,
     schedule: &'a Schedule,
     seed: u64,
@@ -98,12 +99,12 @@ struct RunIdentity<'a> {
     steps_max_counts: StepCount,
 }
 
-/// The run hash of `key` (independent of the spec's name, labels and the hyperparameters'
-/// provenance text).
+/// The run hash of `key` (independent of the spec's name, labels, the condition's name and the
+/// hyperparameters' provenance text).
 pub fn run_hash(spec: &Spec, key: &RunKey) -> String {
     let config = run_config(spec, key);
     let identity = RunIdentity {
-        condition: &key.condition,
+        condition: config.condition.identity(),
         hyperparams: Hyperparams {
             provenance: String::new(),
             ..config.hyperparams
@@ -543,15 +544,15 @@ mod tests {
     fn run_hashes_of_stored_runs_stay_put_and_charges_split_them() {
         let plain = spec("experiments/fig-nao2.toml");
         // Pinned: the hash under which the paper-scale run is stored in results/shared-runs/
-        // and in the archive, under numerics version 1 (it was 990ec9fe16573eb1 while the hash
-        // mixed in the crate version instead). If it moves without a numerics bump, every
-        // stored and archived run is orphaned and reruns.
+        // and in the archive, under numerics version 1 with the condition's identity (it was
+        // 990ec9fe16573eb1 while the hash mixed in the crate version and the condition's name).
+        // If it moves without a numerics bump, every stored and archived run is orphaned.
         assert_eq!(
             crate::NUMERICS_VERSION,
             1,
             "a numerics bump moves every run hash"
         );
-        assert_eq!(run_hash(&plain, &key("0.5")), "ee05218876d9a4d9");
+        assert_eq!(run_hash(&plain, &key("0.5")), "0f91c4eb0e00f781");
         for v in ["kept", "undo-as-step"] {
             let charged = spec(&format!("experiments/steps-max/fig-nao2-{v}.toml"));
             assert_ne!(
@@ -566,6 +567,34 @@ mod tests {
         for l in ["0", "0.5"] {
             assert_ne!(run_hash(&residual, &key(l)), run_hash(&plain, &key(l)));
         }
+    }
+
+    #[test]
+    fn a_task_has_one_run_hash_under_any_of_its_names() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let wrist = spec("experiments/fidelity/fig-nao4-wrist.toml");
+        let text = std::fs::read_to_string(root.join("experiments/fidelity/fig-nao4-wrist.toml"))
+            .unwrap()
+            .replace("nao4-wrist", "nao4-left-wrist");
+        let tmp = std::env::temp_dir().join(format!("feedfreq-alias-{}.toml", std::process::id()));
+        std::fs::write(&tmp, text).unwrap();
+        let alias = Spec::load(&tmp, Scale::Paper, &root).unwrap();
+        std::fs::remove_file(&tmp).unwrap();
+        let k = |c: &str| RunKey {
+            condition: c.into(),
+            schedule: "0.5".into(),
+            seed: 3,
+        };
+        assert_eq!(
+            run_hash(&wrist, &k("nao4-wrist")),
+            run_hash(&alias, &k("nao4-left-wrist"))
+        );
+        // The hand point (nao4) with the same set is another task.
+        let hand = spec("experiments/fig-nao4.toml");
+        assert_ne!(
+            run_hash(&hand, &k("nao4")),
+            run_hash(&wrist, &k("nao4-wrist"))
+        );
     }
 
     #[test]

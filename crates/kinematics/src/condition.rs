@@ -212,6 +212,26 @@ impl Condition {
     pub fn name(&self) -> &str {
         &self.name
     }
+
+    /// Everything about the task that can change a training run, without the name: the chain
+    /// (arm, tool point), the moving joints and their limits, the task space, the goal zone,
+    /// the displacement bound, Steps_max and N_train (floats in their exact round-trip form).
+    /// Two names for one task (`nao4-wrist`, `nao4-left-wrist`) have one identity; renaming
+    /// what a name means (say, `nao4`'s tool point) changes it.
+    pub fn identity(&self) -> String {
+        format!(
+            "{:?}|active={:?}|limits={:?}|task={:?}|goal_radius={:?}|max_displacement={:?}|steps_max={}|n_train={}",
+            self.chain,
+            self.active,
+            self.limits,
+            self.task,
+            self.goal_radius,
+            self.max_displacement,
+            self.steps_max,
+            self.n_train
+        )
+    }
+
     pub fn chain(&self) -> &Chain {
         &self.chain
     }
@@ -296,6 +316,13 @@ mod tests {
             assert_eq!(paper_condition(name), Some(name));
         }
         assert_eq!(paper_condition("nao4-alt"), Some("nao4"));
+        // One task under two names has one identity; another tool point has another.
+        let id = |n: &str| Condition::by_name(n).unwrap().identity();
+        assert_eq!(id("nao4-wrist"), id("nao4-left-wrist"));
+        assert_eq!(id("nao4"), id("nao4-left-hand"));
+        assert_ne!(id("nao4"), id("nao4-wrist"));
+        assert_ne!(id("nao4-wrist"), id("nao4-alt"));
+        assert!(!id("kuka7").contains("kuka7"), "the name is not part of it");
         assert_eq!(paper_condition("nao4-right-wrist"), Some("nao4"));
         assert_eq!(paper_condition("nao2-hand"), Some("nao2"));
         assert_eq!(paper_condition("cartpole"), None);
