@@ -4,9 +4,9 @@
 //! old folder is then kept under a new name, never deleted).
 //!
 //! Runs shared between specs: every saved run is also kept as `results/shared-runs/<run
-//! hash>.json`, where the run hash covers everything that determines its numbers (condition,
-//! hyperparameter values, schedule, seed, epochs, dataset seed, whether it learns, software
-//! version). A spec that needs a run another spec already trained (Table 3 and the five
+//! hash>.json`, where the run hash covers everything that determines its numbers (the
+//! condition's content, not its name; hyperparameter values, schedule, seed, epochs, dataset
+//! seed, whether it learns, the numerics version). A spec that needs a run another spec already trained (Table 3 and the five
 //! condition figures share all 1,100 runs) takes that copy instead of training it again.
 
 use crate::archive::Archive;
