@@ -5,7 +5,7 @@
 //! * `Steps_max = 3 × Steps_min`, rounded up to the next ten.
 //! * `G_min` = reachable area (2-D) or volume (3-D) divided by one goal disc `π r²` or ball
 //!   `4/3 π r³`, truncated (no packing density: every density makes the match with the paper worse,
-//!   see `shared/reference/kinematics.md`).
+//!   see `docs/KINEMATICS.md`).
 //! * `N_train = 10 × G_min`, rounded to two significant digits.
 //!
 //! The experiments run with the paper's Steps_max and N_train ([`PaperRow`]); the derived values

@@ -5,7 +5,7 @@
 //! joint limits is the environment's job, never done here. Evaluation allocates nothing.
 //!
 //! Facts (lengths, DH table, frames, tool points) are those of
-//! `shared/reference/kinematics.md`: Kofinas et al. 2015 for the NAO H25 V4/V5 arm, classic DH for
+//! `docs/KINEMATICS.md`: Kofinas et al. 2015 for the NAO H25 V4/V5 arm, classic DH for
 //! the KUKA LBR iiwa 14 R820.
 
 use glam::{DMat3, DVec3};
@@ -153,7 +153,7 @@ pub enum Chain {
     /// The real NAO arm.
     Nao(NaoArm),
     /// The NAO 4 DoF model of a public code base descended from the authors' (see
-    /// `shared/reference/kinematics.md`): the real chain with ShoulderRoll and ElbowRoll shifted by
+    /// `docs/KINEMATICS.md`): the real chain with ShoulderRoll and ElbowRoll shifted by
     /// +π/2 and ElbowYaw negated, positions relative to the shoulder, while keeping the real joint
     /// limits; its reachable set is therefore not the real NAO's. Offered so that the difference
     /// can be measured.

@@ -212,7 +212,7 @@ mod tests {
 
     #[test]
     fn nao2_area_matches_the_reference_figure() {
-        // shared/reference/kinematics.md: the NAO 2 DoF reachable area is 0.02176 m².
+        // docs/KINEMATICS.md: the NAO 2 DoF reachable area is 0.02176 m².
         let m = reachable_measure(&Condition::nao2(), 0.001, 400_000, 1);
         assert!((m.measure - 0.02176).abs() / 0.02176 < 0.02, "{m:?}");
         assert!(
