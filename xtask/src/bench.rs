@@ -188,6 +188,7 @@ fn timed_config(
         validation: false,
         learn: true,
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
+        teacher: feedfreq_teacher::Imperfection::default(),
     })
 }
 

@@ -106,6 +106,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         validation: args.validation,
         learn: true,
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
+        teacher: feedfreq_teacher::Imperfection::default(),
     };
     let mut steps = 0u64;
     let mut rows = Vec::new();

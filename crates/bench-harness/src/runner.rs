@@ -12,7 +12,7 @@ use crate::spec::{Spec, fingerprint};
 use crate::store::{RunRecord, Store, StoreError, Validated};
 use feedfreq_cacla::{EpochMetrics, Evaluation, Event, Hyperparams, Run, RunConfig, TrainError};
 use feedfreq_kinematics::{Condition, Datasets, Split};
-use feedfreq_teacher::{Schedule, StepCount};
+use feedfreq_teacher::{Imperfection, Schedule, StepCount};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -79,6 +79,7 @@ pub fn run_config(spec: &Spec, key: &RunKey) -> RunConfig {
         validation: false,
         learn: spec.kind != crate::spec::Kind::Complexity,
         steps_max_counts: spec.steps_max_counts,
+        teacher: spec.teacher,
     }
 }
 
@@ -97,6 +98,9 @@ struct RunIdentity<'a> {
     /// Left out while it is the default, so that runs saved before it existed keep their hash.
     #[serde(skip_serializing_if = "StepCount::is_default")]
     steps_max_counts: StepCount,
+    /// Left out for the paper's teacher, so that every earlier run keeps its hash.
+    #[serde(skip_serializing_if = "Imperfection::is_ideal")]
+    teacher: Imperfection,
 }
 
 /// The run hash of `key` (independent of the spec's name, labels, the condition's name and the
@@ -120,6 +124,12 @@ pub fn run_hash(spec: &Spec, key: &RunKey) -> String {
             StepCount::Executed
         } else {
             config.steps_max_counts
+        },
+        // Nor does any teacher matter where it is never consulted.
+        teacher: if config.schedule.never_consults() {
+            Imperfection::default()
+        } else {
+            config.teacher
         },
     };
     fingerprint(&serde_json::to_string(&identity).expect("identity serialises"))
@@ -562,6 +572,10 @@ mod tests {
             // L = 0 corrects nothing: the same run, shared.
             assert_eq!(run_hash(&charged, &key("0")), run_hash(&plain, &key("0")));
         }
+        // An imperfect teacher is another run wherever it is consulted; at L = 0 it is not.
+        let noisy = spec("experiments/beyond/fig-nao2-advice-error-0.1.toml");
+        assert_ne!(run_hash(&noisy, &key("0.5")), run_hash(&plain, &key("0.5")));
+        assert_eq!(run_hash(&noisy, &key("0")), run_hash(&plain, &key("0")));
         // The residual critic gradient is another learner: its own runs, at every L.
         let residual = spec("experiments/fidelity/fig-nao2-residual-semi-set.toml");
         for l in ["0", "0.5"] {

@@ -10,7 +10,7 @@
 
 use feedfreq_cacla::Hyperparams;
 use feedfreq_kinematics::Condition;
-use feedfreq_teacher::{AskLikelihood, Schedule, StepCount};
+use feedfreq_teacher::{AskLikelihood, Imperfection, Schedule, StepCount};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -160,6 +160,10 @@ pub struct SpecFile {
     /// What a corrected action uses of an episode's Steps_max (the same values).
     #[serde(default)]
     pub steps_max_counts: StepCount,
+    /// An imperfect teacher (`error_rate`, `correction_budget`, `consultation_budget`; see
+    /// `feedfreq_teacher::Imperfection`); the paper's ideal teacher by default.
+    #[serde(default)]
+    pub teacher: Imperfection,
     pub quick: Option<Reduction>,
 }
 
@@ -220,6 +224,9 @@ pub struct Spec {
     /// before the key existed keep their hashes.
     #[serde(skip_serializing_if = "StepCount::is_default")]
     pub steps_max_counts: StepCount,
+    /// Training, like `steps_max_counts`: in the hash only when not the paper's teacher.
+    #[serde(skip_serializing_if = "Imperfection::is_ideal")]
+    pub teacher: Imperfection,
 }
 
 /// The grid part of a spec (empty for kinds that train nothing).
@@ -384,6 +391,15 @@ impl SpecFile {
         self.finish(file, root, scale, conditions, grid)
     }
 
+    /// The `[teacher]` table, checked.
+    fn checked_teacher(&self, file: &str) -> Result<Imperfection, SpecError> {
+        self.teacher.check().map_err(|message| SpecError {
+            file: file.into(),
+            message: format!("[teacher] {message}"),
+        })?;
+        Ok(self.teacher)
+    }
+
     /// The checked spec: hyperparameters loaded, outputs checked.
     fn finish(
         &self,
@@ -410,6 +426,7 @@ impl SpecFile {
             outputs: self.checked_outputs(file)?,
             step_axis: self.step_axis,
             steps_max_counts: self.steps_max_counts,
+            teacher: self.checked_teacher(file)?,
         })
     }
 
@@ -428,6 +445,7 @@ impl SpecFile {
             ("thresholds", !self.thresholds.is_empty()),
             ("step_axis", !self.step_axis.is_default()),
             ("steps_max_counts", !self.steps_max_counts.is_default()),
+            ("teacher", !self.teacher.is_ideal()),
         ];
         if let Some((key, _)) = unused.iter().find(|(_, given)| *given) {
             return Err(SpecError {
@@ -760,6 +778,7 @@ mod tests {
             "steps-max",
             "other-sets",
             "fidelity",
+            "beyond",
         ] {
             for entry in std::fs::read_dir(root().join("experiments").join(dir)).unwrap() {
                 paths.push(entry.unwrap().path());
@@ -774,5 +793,43 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_teacher_table_is_checked_and_hashed_only_when_imperfect() {
+        let dir = std::env::temp_dir().join(format!("feedfreq-teacher-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let base = std::fs::read_to_string(root().join("experiments/fig-nao2.toml")).unwrap();
+        let write = |name: &str, table: &str| {
+            let p = dir.join(name);
+            std::fs::write(
+                &p,
+                base.replace("[thresholds]", &format!("{table}\n[thresholds]")),
+            )
+            .unwrap();
+            p
+        };
+        let load = |p: &Path| Spec::load(p, Scale::Paper, &root());
+        let plain = load(&root().join("experiments/fig-nao2.toml")).unwrap();
+        let ideal = load(&write("ideal.toml", "[teacher]\nerror_rate = 0.0")).unwrap();
+        assert_eq!(
+            ideal.hash(),
+            plain.hash(),
+            "the paper's teacher spelled out is the same spec"
+        );
+        let noisy = load(&write("noisy.toml", "[teacher]\nerror_rate = 0.1")).unwrap();
+        assert_ne!(noisy.hash(), plain.hash());
+        let e = load(&write("bad.toml", "[teacher]\nerror_rate = 1.5"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("bad.toml") && e.contains("error_rate") && e.contains("[0, 1)"),
+            "{e}"
+        );
+        let e = load(&write("typo.toml", "[teacher]\nerror = 0.1"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("typo.toml") && e.contains("error"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -215,6 +215,7 @@ fn objective(
         validation: true,
         learn: true,
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
+        teacher: feedfreq_teacher::Imperfection::default(),
     };
     let mut run = Run::new(run_config, data).map_err(|e| e.to_string())?;
     run.limit_actor_updates_per_step(cfg.actor_updates_per_step);

@@ -25,7 +25,7 @@ use crate::noise::Gaussian;
 use feedfreq_kinematics::sampling::{SeedRng, stream};
 use feedfreq_kinematics::{Condition, Dataset, Datasets, Split};
 use feedfreq_nn::FlushSubnormals;
-use feedfreq_teacher::{Feedback, Progress, Schedule, StepCount, Verdict};
+use feedfreq_teacher::{Feedback, Imperfection, Progress, Schedule, StepCount, Verdict};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -44,6 +44,8 @@ pub struct RunConfig {
     pub learn: bool,
     /// What counts towards an episode's Steps_max.
     pub steps_max_counts: StepCount,
+    /// How the teacher falls short of the paper's (default: it does not).
+    pub teacher: Imperfection,
 }
 
 /// Stream ids of the agent seed.
@@ -52,6 +54,8 @@ mod streams {
     pub const CRITIC: u64 = 1;
     pub const NOISE: u64 = 2;
     pub const TEACHER: u64 = 3;
+    /// Wrong verdicts of an imperfect teacher (drawn only when its error rate is above 0).
+    pub const ADVICE: u64 = 4;
 }
 
 /// Greedy-policy performance on one dataset.
@@ -189,7 +193,8 @@ impl<'d> Run<'d> {
         let feedback = Feedback::new(
             config.schedule.clone(),
             stream(config.seed, streams::TEACHER),
-        );
+        )
+        .imperfect(config.teacher, stream(config.seed, streams::ADVICE));
         Ok(Run {
             noise: Gaussian::new(stream(config.seed, streams::NOISE)),
             config,
@@ -459,7 +464,39 @@ mod tests {
             validation: false,
             learn: true,
             steps_max_counts: StepCount::Executed,
+            teacher: Imperfection::default(),
         }
+    }
+
+    #[test]
+    fn an_imperfect_teacher_keeps_its_budget_and_changes_only_consulted_runs() {
+        let data = Datasets::generate(&Condition::nao2(), 0);
+        let train = |l: f64, teacher: Imperfection| {
+            let mut c = config(l, 4, 3);
+            c.teacher = teacher;
+            let mut run = Run::new(c, &data).unwrap();
+            (0..3)
+                .map(|_| run.train_epoch(&mut |_| {}).unwrap())
+                .collect::<Vec<_>>()
+        };
+        let budget = Imperfection {
+            correction_budget: Some(40),
+            ..Imperfection::default()
+        };
+        let epochs = train(0.9, budget);
+        let corrections: u64 = epochs.iter().map(|e| e.mistakes).sum();
+        assert_eq!(
+            corrections, 40,
+            "a budget of 40 corrections is spent, then silence"
+        );
+        assert_eq!(epochs[2].consultations, 0);
+        let noisy = Imperfection {
+            error_rate: 0.3,
+            ..Imperfection::default()
+        };
+        assert_ne!(train(0.5, noisy), train(0.5, Imperfection::default()));
+        // At L = 0 no teacher is consulted: the same run whatever its quality.
+        assert_eq!(train(0.0, noisy), train(0.0, Imperfection::default()));
     }
 
     #[test]

@@ -22,6 +22,7 @@ fn config(l: f64, seed: u64, epochs: u32) -> RunConfig {
         validation: false,
         learn: true,
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
+        teacher: feedfreq_teacher::Imperfection::default(),
     }
 }
 

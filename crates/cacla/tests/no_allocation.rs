@@ -38,10 +38,16 @@ fn training_steps_do_not_allocate() {
         critic_gradient: CriticGradient::Residual,
         ..semi.clone()
     };
-    for (condition, hyperparams) in [
-        (Condition::nao4(), &semi),
-        (Condition::kuka7(), &semi),
-        (Condition::kuka7(), &residual),
+    let imperfect = feedfreq_teacher::Imperfection {
+        error_rate: 0.1,
+        correction_budget: Some(1_000),
+        consultation_budget: None,
+    };
+    for (condition, hyperparams, teacher) in [
+        (Condition::nao4(), &semi, Default::default()),
+        (Condition::kuka7(), &semi, Default::default()),
+        (Condition::kuka7(), &residual, Default::default()),
+        (Condition::nao4(), &semi, imperfect),
     ] {
         let data = Datasets::generate(&condition, 0);
         let config = RunConfig {
@@ -53,6 +59,7 @@ fn training_steps_do_not_allocate() {
             validation: false,
             learn: true,
             steps_max_counts: feedfreq_teacher::StepCount::Executed,
+            teacher,
         };
         let mut run = Run::new(config, &data).unwrap();
         run.train_steps(100).unwrap(); // warm up

@@ -2,6 +2,7 @@
 //! teacher is consulted (with probability L); if so, the teacher judges the action.
 
 use crate::ask_likelihood::{AskLikelihood, Progress, Schedule};
+use crate::imperfection::Imperfection;
 use crate::teacher::{MistakeCorrecting, Teacher, Verdict};
 use rand_core::Rng;
 
@@ -23,6 +24,11 @@ pub struct Feedback<R, T = MistakeCorrecting> {
     rng: R,
     current: AskLikelihood,
     counts: FeedbackCounts,
+    imperfection: Imperfection,
+    /// Draws for wrong verdicts (only when the error rate is above 0).
+    advice: Option<R>,
+    /// Over the whole run, for the budgets.
+    total: FeedbackCounts,
 }
 
 impl<R: Rng> Feedback<R, MistakeCorrecting> {
@@ -44,7 +50,32 @@ impl<R: Rng, T: Teacher> Feedback<R, T> {
             rng,
             current,
             counts: FeedbackCounts::default(),
+            imperfection: Imperfection::default(),
+            advice: None,
+            total: FeedbackCounts::default(),
         }
+    }
+
+    /// The same channel with an imperfect teacher (see [`Imperfection`]); `advice` is the
+    /// generator of its wrong verdicts, a stream of its own.
+    pub fn imperfect(mut self, imperfection: Imperfection, advice: R) -> Self {
+        self.imperfection = imperfection;
+        self.advice = (imperfection.error_rate > 0.0).then_some(advice);
+        self
+    }
+
+    /// Counts over the whole run.
+    pub fn totals(&self) -> FeedbackCounts {
+        self.total
+    }
+
+    /// Whether a budget is spent: the teacher is silent from now on.
+    fn silent(&self) -> bool {
+        let spent = |budget: Option<u64>, used: u64| budget.is_some_and(|b| used >= b);
+        spent(
+            self.imperfection.consultation_budget,
+            self.total.consultations,
+        ) || spent(self.imperfection.correction_budget, self.total.mistakes)
     }
 
     /// Sets L for the epoch about to start and resets the per-epoch counts.
@@ -68,13 +99,24 @@ impl<R: Rng, T: Teacher> Feedback<R, T> {
     pub fn consult(&mut self, distance_before: f64, distance_after: f64) -> Option<Verdict> {
         // 53 random bits in [0, 1); consulted iff u < L, so L = 0 never consults.
         let u = (self.rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-        if u >= self.current.value() {
+        if u >= self.current.value() || self.silent() {
             return None;
         }
         self.counts.consultations += 1;
-        let verdict = self.teacher.judge(distance_before, distance_after);
+        self.total.consultations += 1;
+        let mut verdict = self.teacher.judge(distance_before, distance_after);
+        if let Some(advice) = &mut self.advice {
+            let v = (advice.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+            if v < self.imperfection.error_rate {
+                verdict = match verdict {
+                    Verdict::Good => Verdict::Mistake,
+                    Verdict::Mistake => Verdict::Good,
+                };
+            }
+        }
         if verdict == Verdict::Mistake {
             self.counts.mistakes += 1;
+            self.total.mistakes += 1;
         }
         Some(verdict)
     }
@@ -141,6 +183,98 @@ mod tests {
             ..Progress::default()
         });
         assert_eq!(f.counts(), FeedbackCounts::default());
+    }
+
+    fn imperfect(l: f64, imperfection: Imperfection) -> Feedback<ChaCha8Rng> {
+        feedback(l).imperfect(imperfection, ChaCha8Rng::seed_from_u64(99))
+    }
+
+    #[test]
+    fn an_ideal_imperfection_changes_nothing() {
+        let (mut a, mut b) = (feedback(0.6), imperfect(0.6, Imperfection::default()));
+        for i in 0..10_000 {
+            let d = if i % 3 == 0 { 0.5 } else { 1.5 };
+            assert_eq!(a.consult(1.0, d), b.consult(1.0, d));
+        }
+        assert_eq!(a.totals(), b.totals());
+    }
+
+    #[test]
+    fn wrong_verdicts_come_at_the_error_rate_on_the_same_consulted_steps() {
+        let eps = 0.2;
+        let (mut ideal, mut noisy) = (
+            feedback(0.5),
+            imperfect(
+                0.5,
+                Imperfection {
+                    error_rate: eps,
+                    ..Imperfection::default()
+                },
+            ),
+        );
+        let (mut consulted, mut flipped) = (0u64, 0u64);
+        for i in 0..100_000 {
+            let d = if i % 2 == 0 { 0.5 } else { 1.5 };
+            match (ideal.consult(1.0, d), noisy.consult(1.0, d)) {
+                (None, None) => {}
+                (Some(a), Some(b)) => {
+                    consulted += 1;
+                    flipped += u64::from(a != b);
+                }
+                other => panic!("the consultation draws must not move: {other:?}"),
+            }
+        }
+        let n = consulted as f64;
+        let sd = (n * eps * (1.0 - eps)).sqrt();
+        assert!(
+            (flipped as f64 - n * eps).abs() < 5.0 * sd,
+            "{flipped} of {consulted}"
+        );
+    }
+
+    #[test]
+    fn a_spent_budget_silences_the_teacher_for_the_rest_of_the_run() {
+        let mut f = imperfect(
+            0.9,
+            Imperfection {
+                correction_budget: Some(50),
+                ..Imperfection::default()
+            },
+        );
+        // Every consulted step is a mistake: 50 corrections, then silence, across epochs too.
+        let verdicts: Vec<_> = (0..1000).map(|_| f.consult(1.0, 2.0)).collect();
+        assert_eq!(verdicts.iter().filter(|v| v.is_some()).count(), 50);
+        f.begin_epoch(&Progress {
+            epoch: 2,
+            ..Progress::default()
+        });
+        assert!((0..1000).all(|_| f.consult(1.0, 2.0).is_none()));
+        assert_eq!(f.totals().mistakes, 50);
+        let mut c = imperfect(
+            0.9,
+            Imperfection {
+                consultation_budget: Some(7),
+                ..Imperfection::default()
+            },
+        );
+        let consulted = (0..1000).filter(|_| c.consult(1.0, 0.5).is_some()).count();
+        assert_eq!((consulted, c.totals().consultations), (7, 7));
+        assert!(
+            Imperfection {
+                error_rate: 1.0,
+                ..Imperfection::default()
+            }
+            .check()
+            .is_err()
+        );
+        assert!(
+            Imperfection {
+                error_rate: f64::NAN,
+                ..Imperfection::default()
+            }
+            .check()
+            .is_err()
+        );
     }
 
     #[test]

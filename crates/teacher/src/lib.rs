@@ -12,10 +12,12 @@
 
 pub mod ask_likelihood;
 pub mod feedback;
+pub mod imperfection;
 pub mod step_count;
 pub mod teacher;
 
 pub use ask_likelihood::{AskLikelihood, Progress, Schedule, ScheduleError};
 pub use feedback::{Feedback, FeedbackCounts};
+pub use imperfection::Imperfection;
 pub use step_count::StepCount;
 pub use teacher::{MistakeCorrecting, Teacher, Verdict};
