@@ -586,10 +586,10 @@ mod tests {
     #[test]
     fn a_task_has_one_run_hash_under_any_of_its_names() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-        let wrist = spec("experiments/fidelity/fig-nao4-wrist.toml");
-        let text = std::fs::read_to_string(root.join("experiments/fidelity/fig-nao4-wrist.toml"))
+        let nao4 = spec("experiments/fig-nao4.toml");
+        let text = std::fs::read_to_string(root.join("experiments/fig-nao4.toml"))
             .unwrap()
-            .replace("nao4-wrist", "nao4-left-wrist");
+            .replace("nao4", "nao4-left-wrist");
         let tmp = std::env::temp_dir().join(format!("feedfreq-alias-{}.toml", std::process::id()));
         std::fs::write(&tmp, text).unwrap();
         let alias = Spec::load(&tmp, Scale::Paper, &root).unwrap();
@@ -599,15 +599,16 @@ mod tests {
             schedule: "0.5".into(),
             seed: 3,
         };
+        // nao4 is the left arm's wrist point: the same runs under either name.
         assert_eq!(
-            run_hash(&wrist, &k("nao4-wrist")),
+            run_hash(&nao4, &k("nao4")),
             run_hash(&alias, &k("nao4-left-wrist"))
         );
-        // The hand point (nao4) with the same set is another task.
-        let hand = spec("experiments/fig-nao4.toml");
+        // The hand point with the same set is another task.
+        let hand = spec("experiments/fidelity/fig-nao4-hand.toml");
         assert_ne!(
-            run_hash(&hand, &k("nao4")),
-            run_hash(&wrist, &k("nao4-wrist"))
+            run_hash(&hand, &k("nao4-hand")),
+            run_hash(&nao4, &k("nao4"))
         );
     }
 

@@ -16,7 +16,7 @@ const PINNED_VERSION: u32 = 1;
 
 /// (spec, condition, L label, seed) → FNV-1a 64 of the run's `[initial, epochs]` JSON, each
 /// spec at its quick scale (3 epochs).
-const PINNED: [(&str, &str, &str, u64, &str); 5] = [
+const PINNED: [(&str, &str, &str, u64, &str); 6] = [
     (
         "experiments/fig-nao2.toml",
         "nao2",
@@ -31,12 +31,20 @@ const PINNED: [(&str, &str, &str, u64, &str); 5] = [
         2,
         "d4e8a969295a8a02",
     ),
+    // The hand point was nao4 until the ninth session: the same bits under its new name.
+    (
+        "experiments/fidelity/fig-nao4-hand.toml",
+        "nao4-hand",
+        "0.99",
+        1,
+        "beed497df3726b67",
+    ),
     (
         "experiments/fig-nao4.toml",
         "nao4",
         "0.99",
         1,
-        "beed497df3726b67",
+        "7a81b9e21a8c233f",
     ),
     (
         "experiments/fig-kuka7.toml",

@@ -93,9 +93,15 @@ impl Condition {
         Self::nao("nao2", &[1, 3], TaskSpace::Plane([0, 1]), 20, 220)
     }
 
-    /// NAO 4 DoF: all four arm joints, 3-D task space. Steps_max 40, N_train 2200.
+    /// NAO 4 DoF: all four arm joints of the left arm, 3-D task space, the *wrist* point as the
+    /// end effector. Steps_max 40, N_train 2200. The wrist point (the end of the four-joint
+    /// chain, the point the code base descended from the authors' tracks) rather than Kofinas'
+    /// hand point: its reachable volume gives Table 1's G_min as 269 against the paper's 224
+    /// (the hand point: 833), and at paper scale it agrees with 40 of the paper's 60 NAO 4 DoF
+    /// cells, none opposite, against the hand point's 34 and 1 (docs/REPRODUCING.md,
+    /// "Fidelity"). `nao4-hand` is the hand point.
     pub fn nao4() -> Self {
-        Self::nao("nao4", &[0, 1, 2, 3], TaskSpace::Space, 40, 2200)
+        Self::nao("nao4", &[0, 1, 2, 3], TaskSpace::Space, 40, 2200).with_tool(NaoTool::Wrist)
     }
 
     /// NAO 4 DoF as modelled by the public code base descended from the authors' (see
@@ -319,8 +325,12 @@ mod tests {
         // One task under two names has one identity; another tool point has another.
         let id = |n: &str| Condition::by_name(n).unwrap().identity();
         assert_eq!(id("nao4-wrist"), id("nao4-left-wrist"));
-        assert_eq!(id("nao4"), id("nao4-left-hand"));
-        assert_ne!(id("nao4"), id("nao4-wrist"));
+        assert_eq!(
+            id("nao4"),
+            id("nao4-left-wrist"),
+            "nao4 is the left arm's wrist point"
+        );
+        assert_ne!(id("nao4"), id("nao4-hand"));
         assert_ne!(id("nao4-wrist"), id("nao4-alt"));
         assert!(!id("kuka7").contains("kuka7"), "the name is not part of it");
         assert_eq!(paper_condition("nao4-right-wrist"), Some("nao4"));
