@@ -94,6 +94,65 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
     std::fs::rename(&tmp, path).map_err(|e| io(path, e))
 }
 
+/// [`Store::lock`] for the results folder `dir`.
+fn lock_folder(dir: &Path, shard: Option<crate::grid::Shard>) -> Result<FolderLock, StoreError> {
+    // Beside the folder, not in it, so the folder holds results only.
+    let open = |suffix: &str| -> Result<(std::fs::File, PathBuf), StoreError> {
+        let path = PathBuf::from(format!("{}{suffix}", dir.display()));
+        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .map_err(|e| io(&path, e))?;
+        Ok((file, path))
+    };
+    let refuse = |path: &Path, what: String, e: std::fs::TryLockError| match e {
+        std::fs::TryLockError::WouldBlock => StoreError::Locked {
+            dir: dir.display().to_string(),
+            what,
+            lock: path.display().to_string(),
+        },
+        std::fs::TryLockError::Error(e) => io(path, e),
+    };
+    let (whole, whole_path) = open(".lock")?;
+    match shard {
+        None => {
+            whole
+                .try_lock()
+                .map_err(|e| refuse(&whole_path, "this grid or a shard of it".into(), e))?;
+            Ok(FolderLock {
+                _files: vec![whole],
+            })
+        }
+        Some(sh) => {
+            whole
+                .try_lock_shared()
+                .map_err(|e| refuse(&whole_path, "the whole grid".into(), e))?;
+            let name = format!(".lock-shard-{}-of-{}", sh.index, sh.count);
+
+            let (own, own_path) = open(&name)?;
+            own.try_lock()
+                .map_err(|e| refuse(&own_path, format!("shard {}/{}", sh.index, sh.count), e))?;
+            Ok(FolderLock {
+                _files: vec![whole, own],
+            })
+        }
+    }
+}
+
+/// Why `record` cannot be used by this build, if it was trained under another numerics version.
+fn other_numerics(record: &RunRecord) -> Option<String> {
+    (record.numerics != crate::NUMERICS_VERSION).then(|| {
+        format!(
+            "trained under numerics version {}, this build trains version {}",
+            record.numerics,
+            crate::NUMERICS_VERSION
+        )
+    })
+}
+
 /// The record in `path`; `None` if there is no such file.
 fn read_record(path: &Path) -> Result<Option<RunRecord>, StoreError> {
     match std::fs::read_to_string(path) {
@@ -192,14 +251,7 @@ impl Store {
                 return Err(refusal);
             }
             // Never move a folder out from under a process still training into it.
-            let old = Store {
-                dir: dir.clone(),
-                shared: results_root.join("shared-runs"),
-                spec: spec.name.clone(),
-                hash: hash.clone(),
-                archive: None,
-            };
-            drop(old.lock(None)?);
+            drop(lock_folder(&dir, None)?);
             let secs = std::time::SystemTime::now()
                 .duration_since(std::time::UNIX_EPOCH)
                 .map_or(0, |d| d.as_secs());
@@ -248,52 +300,9 @@ impl Store {
     /// holds `<scale>.lock-shard-K-of-N` alone, so two copies of one shard, or a whole grid
     /// beside its shards, are refused.
     pub fn lock(&self, shard: Option<crate::grid::Shard>) -> Result<FolderLock, StoreError> {
-        // Beside the folder, not in it, so the folder holds results only.
-        let open = |suffix: &str| -> Result<(std::fs::File, PathBuf), StoreError> {
-            let path = PathBuf::from(format!("{}{suffix}", self.dir.display()));
-            std::fs::create_dir_all(&self.dir).map_err(|e| io(&self.dir, e))?;
-            let file = std::fs::OpenOptions::new()
-                .create(true)
-                .truncate(false)
-                .write(true)
-                .open(&path)
-                .map_err(|e| io(&path, e))?;
-            Ok((file, path))
-        };
-        let refuse = |path: &Path, what: String, e: std::fs::TryLockError| match e {
-            std::fs::TryLockError::WouldBlock => StoreError::Locked {
-                dir: self.dir.display().to_string(),
-                what,
-                lock: path.display().to_string(),
-            },
-            std::fs::TryLockError::Error(e) => io(path, e),
-        };
-        let (whole, whole_path) = open(".lock")?;
-        match shard {
-            None => {
-                whole
-                    .try_lock()
-                    .map_err(|e| refuse(&whole_path, "this grid or a shard of it".into(), e))?;
-                Ok(FolderLock {
-                    _files: vec![whole],
-                })
-            }
-            Some(sh) => {
-                whole
-                    .try_lock_shared()
-                    .map_err(|e| refuse(&whole_path, "the whole grid".into(), e))?;
-                let name = format!(".lock-shard-{}-of-{}", sh.index, sh.count);
-
-                let (own, own_path) = open(&name)?;
-                own.try_lock().map_err(|e| {
-                    refuse(&own_path, format!("shard {}/{}", sh.index, sh.count), e)
-                })?;
-                Ok(FolderLock {
-                    _files: vec![whole, own],
-                })
-            }
-        }
+        lock_folder(&self.dir, shard)
     }
+
     pub fn spec_hash(&self) -> &str {
         &self.hash
     }
@@ -316,12 +325,8 @@ impl Store {
 
     /// Why `record` is not run `key` of this store's spec, if it is not.
     fn foreign(&self, record: &RunRecord, key: &RunKey) -> Option<String> {
-        if record.numerics != crate::NUMERICS_VERSION {
-            return Some(format!(
-                "trained under numerics version {}, this build trains version {}",
-                record.numerics,
-                crate::NUMERICS_VERSION
-            ));
+        if let Some(why) = other_numerics(record) {
+            return Some(why);
         }
         (record.spec_hash != self.hash || record.key != *key).then(|| {
             format!(
@@ -403,16 +408,9 @@ impl Store {
             None => self.archive.as_ref().and_then(|a| a.get(run_hash)).cloned(),
             found => found,
         };
-        match record {
-            Some(r) if r.numerics != crate::NUMERICS_VERSION => Err(io(
-                &path,
-                format!(
-                    "trained under numerics version {}, this build trains version {}",
-                    r.numerics,
-                    crate::NUMERICS_VERSION
-                ),
-            )),
-            other => Ok(other),
+        match record.as_ref().and_then(other_numerics) {
+            Some(why) => Err(io(&path, why)),
+            None => Ok(record),
         }
     }
 

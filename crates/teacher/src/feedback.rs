@@ -6,6 +6,12 @@ use crate::imperfection::Imperfection;
 use crate::teacher::{MistakeCorrecting, Teacher, Verdict};
 use rand_core::Rng;
 
+/// Uniform on [0, 1) from 53 random bits.
+#[inline]
+fn unit(rng: &mut impl Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
 /// Consultations and reported mistakes, counted per epoch by the caller.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FeedbackCounts {
@@ -97,22 +103,21 @@ impl<R: Rng, T: Teacher> Feedback<R, T> {
     /// One step's feedback: `None` when the teacher is not consulted, else its verdict.
     #[inline]
     pub fn consult(&mut self, distance_before: f64, distance_after: f64) -> Option<Verdict> {
-        // 53 random bits in [0, 1); consulted iff u < L, so L = 0 never consults.
-        let u = (self.rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+        // Consulted iff u < L, so L = 0 never consults.
+        let u = unit(&mut self.rng);
         if u >= self.current.value() || self.silent() {
             return None;
         }
         self.counts.consultations += 1;
         self.total.consultations += 1;
         let mut verdict = self.teacher.judge(distance_before, distance_after);
-        if let Some(advice) = &mut self.advice {
-            let v = (advice.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-            if v < self.imperfection.error_rate {
-                verdict = match verdict {
-                    Verdict::Good => Verdict::Mistake,
-                    Verdict::Mistake => Verdict::Good,
-                };
-            }
+        if let Some(advice) = &mut self.advice
+            && unit(advice) < self.imperfection.error_rate
+        {
+            verdict = match verdict {
+                Verdict::Good => Verdict::Mistake,
+                Verdict::Mistake => Verdict::Good,
+            };
         }
         if verdict == Verdict::Mistake {
             self.counts.mistakes += 1;
