@@ -126,7 +126,7 @@ fn batch_files(dir: &Path) -> Result<Vec<PathBuf>, ArchiveError> {
 }
 
 /// Reads one batch: its header and, if it is of this build's numerics version, its runs.
-fn read_batch(path: &Path) -> Result<(BatchHeader, Vec<ArchivedRun>), ArchiveError> {
+pub fn read_batch(path: &Path) -> Result<(BatchHeader, Vec<ArchivedRun>), ArchiveError> {
     let file = std::fs::File::open(path).map_err(|e| io(path, e))?;
     let mut lines = BufReader::new(GzDecoder::new(file)).lines();
     let corrupt = |line: usize, message: String| ArchiveError::Corrupt {

@@ -2,6 +2,9 @@
 //! mistake-correcting teacher consulted with probability L (Methods, "Interactive RL Setup").
 //!
 //! * [`environment`]: the reaching task (state, action, reward, undo).
+//! * [`interaction`]: the task with the teacher in the loop, one action at a time (what the
+//!   trainer and the Python environment step through).
+//! * [`evaluation`]: the greedy test protocol, in lockstep over a dataset, for any policy.
 //! * [`agent`]: CACLA+Var on two `feedfreq-nn` MLPs.
 //! * [`training`]: epochs of training with the teacher in the loop, evaluation, metrics.
 //! * [`hyperparams`]: the hyperparameter set and its TOML files.
@@ -13,13 +16,17 @@
 
 pub mod agent;
 pub mod environment;
+pub mod evaluation;
 pub mod hyperparams;
+pub mod interaction;
 pub mod noise;
 pub mod training;
 
 pub use agent::{CaclaVar, LearnError, NonFinite, Update};
-pub use environment::Reaching;
+pub use environment::{Reaching, Transition};
+pub use evaluation::Evaluator;
 pub use hyperparams::{CriticGradient, Hyperparams, NetworkSpec};
+pub use interaction::{Interaction, Step};
 pub use training::{
     EpochMetrics, Evaluation, Event, Run, RunConfig, TrainError, WorkCounts, train,
 };

@@ -14,18 +14,20 @@
 //! validation set): no teacher, no undo, no learning, no noise.
 //!
 //! Seeds: one `u64` per agent. Streams of it: 0 actor initialisation, 1 critic initialisation,
-//! 2 exploration noise, 3 teacher draws; so changing L changes neither initial network nor
-//! noise sequence. The datasets come from a separate dataset seed, shared by all agents.
+//! 2 exploration noise, 3 teacher draws, 4 wrong verdicts of an imperfect teacher (5: the Python
+//! environment's shuffled goal order, see [`streams`]); so changing L changes neither initial
+//! network nor noise sequence. The datasets come from a separate dataset seed, shared by all agents.
 //! Subnormal floats are flushed while training (`feedfreq_nn::subnormal`).
 
 use crate::agent::{CaclaVar, LearnError, NonFinite};
-use crate::environment::Reaching;
+use crate::evaluation::Evaluator;
 use crate::hyperparams::Hyperparams;
+use crate::interaction::Interaction;
 use crate::noise::Gaussian;
-use feedfreq_kinematics::sampling::{SeedRng, stream};
+use feedfreq_kinematics::sampling::stream;
 use feedfreq_kinematics::{Condition, Dataset, Datasets, Split};
 use feedfreq_nn::FlushSubnormals;
-use feedfreq_teacher::{Feedback, Imperfection, Progress, Schedule, StepCount, Verdict};
+use feedfreq_teacher::{Imperfection, Progress, Schedule, StepCount};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -49,13 +51,16 @@ pub struct RunConfig {
 }
 
 /// Stream ids of the agent seed.
-mod streams {
+pub mod streams {
     pub const ACTOR: u64 = 0;
     pub const CRITIC: u64 = 1;
     pub const NOISE: u64 = 2;
     pub const TEACHER: u64 = 3;
     /// Wrong verdicts of an imperfect teacher (drawn only when its error rate is above 0).
     pub const ADVICE: u64 = 4;
+    /// The Python environment's shuffled goal order (`crates/py`); the Rust trainer walks the
+    /// training pairs in dataset order and never draws from it.
+    pub const GOAL_ORDER: u64 = 5;
 }
 
 /// Greedy-policy performance on one dataset.
@@ -155,10 +160,10 @@ pub enum TrainError {
 pub struct Run<'d> {
     config: RunConfig,
     data: &'d Datasets,
-    env: Reaching,
+    interaction: Interaction,
+    evaluator: Evaluator,
     agent: CaclaVar,
     noise: Gaussian,
-    feedback: Feedback<SeedRng>,
     epoch: u32,
     cumulative_steps: u64,
     consultations: u64,
@@ -178,8 +183,17 @@ impl<'d> Run<'d> {
         if data.train.is_empty() || data.test.is_empty() {
             return Err(TrainError::Config("empty training or test set".into()));
         }
-        let env = Reaching::new(cond.clone());
-        let (sd, ad) = (env.state_dim(), env.action_dim());
+        let interaction = Interaction::new(
+            cond.clone(),
+            config.schedule.clone(),
+            config.teacher,
+            config.steps_max_counts,
+            config.seed,
+        );
+        let (sd, ad) = (
+            interaction.env().state_dim(),
+            interaction.env().action_dim(),
+        );
         if data.train.start(0).len() != ad || data.train.goal(0).len() != cond.task_dim() {
             return Err(TrainError::Config(format!(
                 "datasets do not fit condition {}",
@@ -190,18 +204,13 @@ impl<'d> Run<'d> {
         let mut critic_rng = stream(config.seed, streams::CRITIC);
         let agent = CaclaVar::new(&config.hyperparams, sd, ad, &mut actor_rng, &mut critic_rng)
             .map_err(|e| TrainError::Config(e.to_string()))?;
-        let feedback = Feedback::new(
-            config.schedule.clone(),
-            stream(config.seed, streams::TEACHER),
-        )
-        .imperfect(config.teacher, stream(config.seed, streams::ADVICE));
         Ok(Run {
             noise: Gaussian::new(stream(config.seed, streams::NOISE)),
+            evaluator: Evaluator::new(cond.clone()),
             config,
             data,
-            env,
+            interaction,
             agent,
-            feedback,
             epoch: 0,
             cumulative_steps: 0,
             consultations: 0,
@@ -266,14 +275,15 @@ impl<'d> Run<'d> {
         TrainError::Diverged {
             what: e.what,
             condition: self.config.condition.name().to_owned(),
-            ask_likelihood: self.feedback.ask_likelihood().value(),
+            ask_likelihood: self.interaction.feedback().ask_likelihood().value(),
             seed: self.config.seed,
             epoch: self.epoch,
             step: self.cumulative_steps,
         }
     }
 
-    /// Greedy performance on one split (no teacher, no learning, no noise).
+    /// Greedy performance on one split (no teacher, no learning, no noise): the protocol of
+    /// [`crate::evaluation`] with the greedy policy `clip(actor(s), −1, 1)`.
     pub fn evaluate(&mut self, split: Split) -> Result<Evaluation, TrainError> {
         let _flush = FlushSubnormals::new();
         let data = match split {
@@ -281,81 +291,55 @@ impl<'d> Run<'d> {
             Split::Validation => &self.data.validation,
             Split::Test => &self.data.test,
         };
-        let steps_max = self.config.condition.steps_max();
-        let radius = self.config.condition.goal_radius();
-        let (mut failures, mut error, mut length) = (0usize, 0.0, 0usize);
-        for i in 0..data.len() {
-            self.env.reset(data.start(i), data.goal(i));
-            let mut reached = false;
-            let mut steps = 0;
-            while steps < steps_max && !reached {
-                self.env.state(&mut self.state);
-                self.agent
-                    .greedy(&self.state, &mut self.action)
-                    .map_err(|e| self.diverged(e))?;
-                reached = self.env.apply(&self.action).reached;
-                steps += 1;
-            }
-            failures += usize::from(!reached);
-            error += self.env.distance() / radius;
-            length += steps;
-        }
-        let n = data.len() as f64;
-        Ok(Evaluation {
-            failure_rate: failures as f64 / n,
-            positioning_error: error / n,
-            mean_episode_length: length as f64 / n,
-        })
+        let agent = &mut self.agent;
+        let (sd, ad) = (self.state.len(), self.action.len());
+        let result = self
+            .evaluator
+            .evaluate(data, |states: &[f32], actions: &mut [f32]| {
+                for (s, a) in states.chunks_exact(sd).zip(actions.chunks_exact_mut(ad)) {
+                    agent.greedy(s, a)?;
+                }
+                Ok(())
+            });
+        result.map_err(|e| self.diverged(e))
     }
 
     /// One training episode on pair `i` of `data`; returns (executed actions, reached).
     fn train_episode(&mut self, data: &Dataset, i: usize) -> Result<(u32, bool), TrainError> {
-        let steps_max = self.config.condition.steps_max() as u32;
-        let charge = self.config.steps_max_counts;
-        self.env.reset(data.start(i), data.goal(i));
-        self.env.state(&mut self.state);
-        // `used`: Steps_max spent so far; `steps`: actions executed.
-        let (mut used, mut steps) = (0, 0);
-        while used < steps_max {
+        self.interaction.reset(data.start(i), data.goal(i));
+        self.interaction.state(&mut self.state);
+        loop {
             self.agent
                 .explore(&self.state, &mut self.noise, &mut self.action)
                 .map_err(|e| self.diverged(e))?;
-            let t = self.env.apply(&self.action);
-            steps += 1;
+            let step = self.interaction.step(&self.action);
             self.cumulative_steps += 1;
-            let corrected = self.feedback.consult(t.distance_before, t.distance_after)
-                == Some(Verdict::Mistake);
-            used += charge.cost(corrected);
-            if corrected {
-                self.env.undo();
-                continue;
+            if !step.corrected {
+                if self.config.learn {
+                    self.interaction.state(&mut self.next_state);
+                    let update = self
+                        .agent
+                        .learn(
+                            &self.state,
+                            &self.action,
+                            step.reward(),
+                            &self.next_state,
+                            step.reached,
+                            self.actor_update_budget - self.work.actor_updates,
+                        )
+                        .map_err(|e| self.learn_failed(e))?;
+                    self.work.learned += 1;
+                    self.work.bootstrapped += u64::from(!step.reached);
+                    self.work.actor_updates += update.actor_updates;
+                    std::mem::swap(&mut self.state, &mut self.next_state);
+                } else {
+                    self.interaction.state(&mut self.state);
+                }
             }
-            if self.config.learn {
-                self.env.state(&mut self.next_state);
-                let reward = if t.reached { 1.0 } else { 0.0 };
-                let update = self
-                    .agent
-                    .learn(
-                        &self.state,
-                        &self.action,
-                        reward,
-                        &self.next_state,
-                        t.reached,
-                        self.actor_update_budget - self.work.actor_updates,
-                    )
-                    .map_err(|e| self.learn_failed(e))?;
-                self.work.learned += 1;
-                self.work.bootstrapped += u64::from(!t.reached);
-                self.work.actor_updates += update.actor_updates;
-                std::mem::swap(&mut self.state, &mut self.next_state);
-            } else {
-                self.env.state(&mut self.state);
-            }
-            if t.reached {
-                return Ok((steps, true));
+            if step.reached || step.truncated {
+                return Ok((self.interaction.executed(), step.reached));
             }
         }
-        Ok((steps, false))
     }
 
     /// Trains on the training pairs in order (wrapping around) until at least `min_steps` steps
@@ -381,7 +365,7 @@ impl<'d> Run<'d> {
         let _flush = FlushSubnormals::new();
         let start = Instant::now();
         self.epoch += 1;
-        self.feedback.begin_epoch(&Progress {
+        self.interaction.begin_epoch(&Progress {
             epoch: self.epoch,
             cumulative_steps: self.cumulative_steps,
             failure_rate: self.last_failure_rate,
@@ -396,7 +380,7 @@ impl<'d> Run<'d> {
             observer(Event::Episode { steps });
         }
         let epoch_steps = self.cumulative_steps - steps_before;
-        let counts = self.feedback.counts();
+        let counts = self.interaction.feedback().counts();
         self.consultations += counts.consultations;
         let test = self.evaluate(Split::Test)?;
         let validation = if self.config.validation {
@@ -412,7 +396,7 @@ impl<'d> Run<'d> {
             failure_rate: test.failure_rate,
             positioning_error: test.positioning_error,
             test_mean_episode_length: test.mean_episode_length,
-            ask_likelihood: self.feedback.ask_likelihood().value(),
+            ask_likelihood: self.interaction.feedback().ask_likelihood().value(),
             train_failure_rate: failures as f64 / n,
             train_mean_episode_length: epoch_steps as f64 / n,
             consultations: counts.consultations,
