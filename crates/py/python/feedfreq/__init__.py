@@ -1,0 +1,33 @@
+"""feedfreq from Python: the reaching tasks of Harnack et al. (2022) with their mistake-correcting
+teacher as Gymnasium environments, the paper's greedy test protocol, and the study's statistics.
+
+Everything is computed by the Rust crates of feedfreq (``feedfreq._core``), so a Python agent
+faces bit for bit the task, teacher and evaluation a Rust CACLA agent faces::
+
+    import gymnasium as gym, feedfreq
+    env = gym.make("feedfreq/Reaching-kuka2-v0", ask_likelihood=0.5)
+    obs, info = env.reset(seed=1)
+
+Importing the package registers the environments (see ``feedfreq.envs``).
+"""
+
+from . import _core, stats
+from ._core import NUMERICS_VERSION, ActorPolicy
+from .envs import CONDITIONS, ReachingEnv, Schedule, register_environments
+from .evaluation import Evaluation, evaluate
+from .runs import load_runs
+
+__all__ = [
+    "ActorPolicy",
+    "CONDITIONS",
+    "Evaluation",
+    "NUMERICS_VERSION",
+    "ReachingEnv",
+    "Schedule",
+    "evaluate",
+    "load_runs",
+    "register_environments",
+    "stats",
+]
+
+register_environments()

@@ -1,0 +1,126 @@
+"""The study's statistics on NumPy arrays, computed by ``feedfreq-stats`` (checked there against
+SciPy, statsmodels and rliable). Lower scores are better (failure rates)."""
+
+from __future__ import annotations
+
+import json
+from typing import Dict, List, Mapping, NamedTuple, Sequence, Tuple
+
+import numpy as np
+
+from . import _core
+
+
+class TestResult(NamedTuple):
+    statistic: float
+    pvalue: float
+
+
+class Interval(NamedTuple):
+    estimate: float
+    low: float
+    high: float
+
+
+def _sample(x, name: str) -> List[float]:
+    a = np.asarray(x, dtype=np.float64)
+    if a.ndim != 1:
+        raise ValueError(f"{name}: a one-dimensional sample, got shape {a.shape}")
+    return a.tolist()
+
+
+def rank_sum(x, y) -> TestResult:
+    """The Wilcoxon rank-sum test of the paper, as ``scipy.stats.ranksums(x, y)``."""
+    return TestResult(*_core.rank_sum(_sample(x, "x"), _sample(y, "y")))
+
+
+def mann_whitney_u(x, y) -> TestResult:
+    """``scipy.stats.mannwhitneyu(x, y)`` with its defaults (two-sided, auto method)."""
+    return TestResult(*_core.mann_whitney_u(_sample(x, "x"), _sample(y, "y")))
+
+
+def iqm(x) -> float:
+    """Interquartile mean (rliable's ``aggregate_iqm``)."""
+    return _core.iqm(_sample(x, "x"))
+
+
+def probability_of_improvement(x, y) -> float:
+    """P(X < Y) + P(X = Y)/2: how likely an agent of x beats one of y (lower is better)."""
+    return _core.probability_of_improvement(_sample(x, "x"), _sample(y, "y"))
+
+
+def holm(p) -> np.ndarray:
+    """Holm-adjusted p-values (statsmodels ``multipletests(method="holm")``)."""
+    return np.asarray(_core.holm(_sample(p, "p")))
+
+
+def benjamini_hochberg(p) -> np.ndarray:
+    """Benjamini-Hochberg-adjusted p-values (statsmodels ``method="fdr_bh"``)."""
+    return np.asarray(_core.benjamini_hochberg(_sample(p, "p")))
+
+
+def bootstrap(statistic: str, x, y, resamples: int = 2000, seed: int = 0, level: float = 0.95) -> Interval:
+    """Percentile bootstrap interval (stratified by sample, as rliable's) of ``statistic``:
+    "difference_of_means", "difference_of_iqms" or "probability_of_improvement"."""
+    return Interval(*_core.bootstrap(statistic, _sample(x, "x"), _sample(y, "y"), int(resamples), int(seed), float(level)))
+
+
+Curves = Sequence[Tuple[Sequence[float], Sequence[float]]]
+
+
+def _curves(label: str, curves) -> List[Tuple[List[float], List[float]]]:
+    if isinstance(curves, tuple) and len(curves) == 2 and np.ndim(curves[0]) == 2:
+        steps, rates = (np.asarray(c, dtype=np.float64) for c in curves)
+        if steps.shape != rates.shape:
+            raise ValueError(f"group {label!r}: steps {steps.shape} and failure rates {rates.shape} differ in shape")
+        return [(s.tolist(), r.tolist()) for s, r in zip(steps, rates)]
+    out = []
+    for k, agent in enumerate(curves):
+        try:
+            s, r = agent
+        except (TypeError, ValueError):
+            raise ValueError(f"group {label!r}, agent {k}: a (steps, failure_rate) pair of sequences") from None
+        out.append((_sample(s, f"{label}[{k}].steps"), _sample(r, f"{label}[{k}].failure_rate")))
+    return out
+
+
+def thresholded(curves: Mapping[str, Curves], baseline: str = "0", thresholds: Sequence[float] = (0.1,)) -> List[Dict]:
+    """The paper's time-thresholded comparison of learning curves (Methods, "Performance
+    Metrics"; Table 3). ``curves`` maps a group label (an L, say "0.5") to its agents' curves,
+    each ``(cumulative steps, failure rates)``, or to a pair of ``(agents, evaluations)``
+    arrays. ``thresholds`` are failure-rate fractions (0.1 for the paper's row "10").
+
+    Returns one dict per row (each threshold, then "best"): ``row``, ``reached`` and, when
+    reached, ``reference_steps``, ``fastest``, ``baseline`` (summary) and ``comparisons`` (per
+    other group: ``label``, ``mean_difference``, ``statistic``, ``pvalue``, ``summary``,
+    ``values``)."""
+    groups = [(str(label), _curves(str(label), c)) for label, c in curves.items()]
+    rows = []
+    for label, text in _core.thresholded(groups, str(baseline), [float(t) for t in thresholds]):
+        outcome = json.loads(text)
+        if outcome == "NotReached":
+            rows.append({"row": label, "reached": False})
+            continue
+        r = outcome["Reached"]
+        rows.append(
+            {
+                "row": label,
+                "reached": True,
+                "reference_steps": r["reference_steps"],
+                "fastest": r["fastest"],
+                "baseline": r["baseline"],
+                "baseline_values": r["baseline_values"],
+                "comparisons": [
+                    {
+                        "label": c["label"],
+                        "mean_difference": c["mean_difference"],
+                        "statistic": c["test"]["statistic"],
+                        "pvalue": c["test"]["p_value"],
+                        "summary": c["summary"],
+                        "values": c["values"],
+                    }
+                    for c in r["comparisons"]
+                ],
+            }
+        )
+    return rows
