@@ -1,0 +1,205 @@
+//! Tidy checks that keep the docs true to the code (in the manner of rust-analyzer's tidy test):
+//! every Rust file opens with a `//!` module doc, every repository path the docs and doc
+//! comments cite exists, and the dependency sentences of docs/ARCHITECTURE.md are the
+//! `feedfreq-*` dependencies the Cargo.toml files declare.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// Files under `dir` (recursively) whose name ends in `suffix`, skipping build outputs and
+/// results.
+fn files(dir: &Path, suffix: &str, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        if path.is_dir() {
+            if !matches!(name.as_str(), "target" | "results" | ".git" | "__pycache__") {
+                files(&path, suffix, out);
+            }
+        } else if name.ends_with(suffix) {
+            out.push(path);
+        }
+    }
+}
+
+fn rust_files() -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for dir in ["crates", "xtask", "tests"] {
+        files(&root().join(dir), ".rs", &mut out);
+    }
+    out.sort();
+    assert!(out.len() > 50, "found only {} Rust files", out.len());
+    out
+}
+
+fn relative(path: &Path) -> String {
+    path.strip_prefix(root())
+        .unwrap_or(path)
+        .display()
+        .to_string()
+}
+
+#[test]
+fn every_rust_file_opens_with_a_module_doc() {
+    let missing: Vec<String> = rust_files()
+        .into_iter()
+        .filter(|f| !std::fs::read_to_string(f).unwrap().starts_with("//!"))
+        .map(|f| relative(&f))
+        .collect();
+    assert!(missing.is_empty(), "no `//!` module doc: {missing:?}");
+}
+
+/// Folders a cited path may start with.
+const TOP: [&str; 8] = [
+    "crates/",
+    "experiments/",
+    "docs/",
+    "tests/",
+    "xtask/",
+    "archive/",
+    "examples/",
+    ".ci/",
+];
+
+/// Repository paths cited between backticks in `text`: tokens starting with one of [`TOP`] and
+/// holding no placeholder (`<spec>`), glob or option syntax. Another repository's paths are
+/// cited as `owner/name:path` and so not checked.
+fn cited_paths(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for (i, chunk) in text.split('`').enumerate() {
+        if i % 2 == 0 {
+            continue;
+        }
+        let token = chunk.split_whitespace().next().unwrap_or("");
+        let token = token.split(':').next().unwrap_or("");
+        let token = token.trim_end_matches([',', '.', ')']);
+        if !TOP.iter().any(|t| token.starts_with(t)) {
+            continue;
+        }
+        if token.contains(['<', '>', '*', '{', '}', '[', '|', '…', '$']) || token.contains("...")
+        {
+            continue;
+        }
+        out.push(token.to_owned());
+    }
+    out
+}
+
+#[test]
+fn every_path_the_docs_cite_exists() {
+    let mut sources = vec![root().join("README.md")];
+    files(&root().join("docs"), ".md", &mut sources);
+    sources.extend(rust_files());
+    let mut missing = BTreeMap::<String, BTreeSet<String>>::new();
+    let mut cited = 0;
+    for source in &sources {
+        let text = std::fs::read_to_string(source).unwrap();
+        // In Rust files only the doc comments count.
+        let text: String = if source.extension().is_some_and(|e| e == "rs") {
+            text.lines()
+                .map(str::trim_start)
+                .filter(|l| l.starts_with("//!") || l.starts_with("///"))
+                .map(|l| format!("{l}\n"))
+                .collect()
+        } else {
+            text
+        };
+        // A crate's files may cite paths relative to the crate (`tests/data/`).
+        let krate = source
+            .strip_prefix(root().join("crates"))
+            .ok()
+            .and_then(|p| p.components().next())
+            .map(|c| root().join("crates").join(c.as_os_str()));
+        for path in cited_paths(&text) {
+            cited += 1;
+            let exists = root().join(&path).exists()
+                || krate.as_ref().is_some_and(|k| k.join(&path).exists());
+            if !exists {
+                missing.entry(relative(source)).or_default().insert(path);
+            }
+        }
+    }
+    assert!(
+        cited > 50,
+        "found only {cited} cited paths: is the scan broken?"
+    );
+    assert!(
+        missing.is_empty(),
+        "cited paths that do not exist: {missing:#?}"
+    );
+}
+
+/// `feedfreq-*` dependencies of a crate's `[dependencies]` table, by short name.
+fn declared(manifest: &Path) -> BTreeSet<String> {
+    let doc: toml::Table = std::fs::read_to_string(manifest).unwrap().parse().unwrap();
+    doc.get("dependencies")
+        .and_then(|d| d.as_table())
+        .map(|d| {
+            d.keys()
+                .filter_map(|k| k.strip_prefix("feedfreq-"))
+                .map(str::to_owned)
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// "a, b and c" → {a, b, c}.
+fn names(list: &str) -> BTreeSet<String> {
+    list.replace(" and ", ", ")
+        .split(',')
+        .map(|s| s.trim().trim_matches('`').to_owned())
+        .filter(|s| !s.is_empty())
+        .collect()
+}
+
+#[test]
+fn architecture_states_the_dependencies_the_manifests_declare() {
+    let text = std::fs::read_to_string(root().join("docs/ARCHITECTURE.md")).unwrap();
+    let start = text
+        .find("Dependencies point one way:")
+        .expect("ARCHITECTURE.md has the paragraph `Dependencies point one way:`");
+    let paragraph: String = text[start..]
+        .split("\n\n")
+        .next()
+        .unwrap()
+        .replace('\n', " ");
+    let body = paragraph["Dependencies point one way:".len()..].to_owned();
+    let mut stated = BTreeMap::<String, BTreeSet<String>>::new();
+    for clause in body.split(';') {
+        let clause = clause.trim();
+        if let Some(list) = clause.strip_suffix("depend on nothing of ours") {
+            for name in names(list) {
+                stated.insert(name, BTreeSet::new());
+            }
+        } else if let Some((who, deps)) = clause.split_once(" uses ") {
+            let deps = deps.split(" and nothing uses it").next().unwrap();
+            let deps = deps.split(" (").next().unwrap().trim_end_matches('.');
+            let who = who.trim().trim_matches('`').trim_start_matches("crates/");
+            stated.insert(who.to_owned(), names(deps));
+        }
+    }
+    let mut actual = BTreeMap::new();
+    for dir in std::fs::read_dir(root().join("crates")).unwrap() {
+        let dir = dir.unwrap().path();
+        let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+        actual.insert(name, declared(&dir.join("Cargo.toml")));
+    }
+    let all: BTreeSet<String> = actual.keys().cloned().collect();
+    actual.insert("xtask".into(), declared(&root().join("xtask/Cargo.toml")));
+    // "xtask uses all" names the library crates the workspace builds (not the Python one).
+    if stated.get("xtask").is_some_and(|s| s.contains("all")) {
+        let workspace: BTreeSet<String> = all.iter().filter(|c| *c != "py").cloned().collect();
+        stated.insert("xtask".into(), workspace);
+    }
+    assert_eq!(
+        stated, actual,
+        "docs/ARCHITECTURE.md \"Dependencies point one way\" (left) vs the Cargo.toml files (right)"
+    );
+}
