@@ -93,11 +93,42 @@ fn scalar(iterations: u64) -> (u64, f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::simd::available;
+
+    /// `n` copies of `v` added one after another from 0, as the kernels' reductions add them.
+    fn sequential_sum(v: f32, n: usize) -> f32 {
+        (0..n).fold(0.0f32, |s, _| s + v)
+    }
 
     #[test]
-    fn peak_is_a_plausible_rate() {
-        let (isa, flops) = peak_fma_flops(100_000, 2);
-        // Any core of this century sustains more than 1 GFLOP/s and less than 1 TFLOP/s.
-        assert!(flops > 1e9 && flops < 1e12, "{isa:?}: {flops}");
+    fn every_version_does_the_work_it_counts() {
+        let iterations = 1_000;
+        for isa in available() {
+            let (flops, sink) = run(isa, iterations);
+            let lanes = match isa {
+                Isa::Scalar => 1,
+                Isa::Avx2 => 8,
+                Isa::Avx512 => 16,
+            };
+            assert_eq!(flops, iterations * (CHAINS * lanes * 2) as u64, "{isa:?}");
+            // Each lane of each chain runs x <- x*a + b from 1: fused on the vector units,
+            // a multiply then an add in the scalar loop.
+            let mut x = 1.0f32;
+            for _ in 0..iterations {
+                x = if isa == Isa::Scalar {
+                    x * 0.999_999 + 1e-7
+                } else {
+                    x.mul_add(0.999_999, 1e-7)
+                };
+            }
+            let per_lane = sequential_sum(x, CHAINS);
+            let want: Vec<f32> = match isa {
+                Isa::Scalar => vec![per_lane],
+                Isa::Avx2 => vec![sequential_sum(per_lane, 8)],
+                // The horizontal add's order is the intrinsic's: pairwise or in sequence.
+                Isa::Avx512 => vec![per_lane * 16.0, sequential_sum(per_lane, 16)],
+            };
+            assert!(want.contains(&sink), "{isa:?}: {sink} not in {want:?}");
+        }
     }
 }

@@ -48,15 +48,19 @@ pub fn isa() -> Isa {
         2 => Isa::Avx2,
         1 => Isa::Scalar,
         _ => {
-            let cap = match std::env::var("FEEDFREQ_ISA").as_deref() {
-                Ok("scalar") => Isa::Scalar,
-                Ok("avx2") => Isa::Avx2,
-                _ => Isa::Avx512,
-            };
-            let isa = widest().min(cap);
+            let isa = widest().min(cap(std::env::var("FEEDFREQ_ISA").ok().as_deref()));
             CHOSEN.store(isa as u8, Ordering::Relaxed);
             isa
         }
+    }
+}
+
+/// The cap a `FEEDFREQ_ISA` value sets: `scalar`, `avx2`, anything else (or unset) none.
+fn cap(value: Option<&str>) -> Isa {
+    match value {
+        Some("scalar") => Isa::Scalar,
+        Some("avx2") => Isa::Avx2,
+        _ => Isa::Avx512,
     }
 }
 
@@ -121,8 +125,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_chosen_version_is_available() {
-        assert!(available().contains(&isa()));
-        assert_eq!(available()[0], Isa::Scalar);
+    fn the_chosen_version_is_the_widest_under_the_cap() {
+        assert_eq!(
+            (cap(Some("scalar")), cap(Some("avx2")), cap(Some("avx512"))),
+            (Isa::Scalar, Isa::Avx2, Isa::Avx512)
+        );
+        assert_eq!((cap(None), cap(Some("sse9"))), (Isa::Avx512, Isa::Avx512));
+        let env = std::env::var("FEEDFREQ_ISA").ok();
+        assert_eq!(isa(), widest().min(cap(env.as_deref())));
+        let all = available();
+        assert_eq!(all.first(), Some(&Isa::Scalar));
+        assert_eq!(all.last(), Some(&widest()));
+        assert!(all.windows(2).all(|w| w[0] < w[1]));
     }
 }
