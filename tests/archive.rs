@@ -21,6 +21,15 @@ fn quick(results: &Path, archive: &Path, extra: &[&str]) -> std::process::Output
     reproduce(&root().join(SPEC), results, &args)
 }
 
+/// [`quick`], returning where its runs came from (already finished, other specs, archive,
+/// trained).
+fn quick_sources(results: &Path, archive: &Path, extra: &[&str]) -> (u64, u64, u64, u64) {
+    let mut args = vec!["--scale", "quick", "--jobs", "2", "--archive"];
+    args.push(archive.to_str().unwrap());
+    args.extend_from_slice(extra);
+    sources(&reproduce_report(&root().join(SPEC), results, &args))
+}
+
 fn add(results: &Path, archive: &Path) -> std::process::Output {
     run_ok(
         xtask()
@@ -76,11 +85,9 @@ fn archived_runs_are_taken_verified_and_never_reused_across_numerics() {
 
     // A fresh folder takes all nine from the archive, after retraining two bit for bit, and
     // ends with the same run files and analysis.
-    let out = quick(&fresh, &archive, &["--verify", "2"]);
-    let log = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        log.contains("0 taken from other specs, 9 from the archive, 0 trained now"),
-        "{log}"
+    assert_eq!(
+        quick_sources(&fresh, &archive, &["--verify", "2"]),
+        (0, 0, 9, 0)
     );
     assert_eq!(run_files(&fresh), reference);
     assert_eq!(
@@ -148,9 +155,10 @@ fn archived_runs_are_taken_verified_and_never_reused_across_numerics() {
         gz.finish().unwrap(),
     )
     .unwrap();
-    let out = quick(&scratch.path().join("r4"), &stale, &[]);
-    let log = String::from_utf8_lossy(&out.stderr);
-    assert!(log.contains("0 from the archive, 9 trained now"), "{log}");
+    assert_eq!(
+        quick_sources(&scratch.path().join("r4"), &stale, &[]),
+        (0, 0, 0, 9)
+    );
 }
 
 #[test]
@@ -161,7 +169,16 @@ fn a_damaged_run_file_is_set_aside_and_retrained() {
     let reference = run_files(&results);
     let victim = results.join("fig-nao2/quick").join(&reference[3].0);
     std::fs::write(&victim, "{\"broken\": ").unwrap();
-    quick(&results, &archive, &[]);
+    let mut args = vec!["--scale", "quick", "--jobs", "2", "--archive"];
+    args.push(archive.to_str().unwrap());
+    let report = reproduce_report(&root().join(SPEC), &results, &args);
+    // Its identical copy in shared-runs/ replaces it.
+    assert_eq!(sources(&report), (8, 1, 0, 0));
+    assert_eq!(
+        report["rejected"].as_array().map(Vec::len),
+        Some(1),
+        "{report}"
+    );
     // The run is back, bit for bit, and the damaged file is kept beside it.
     assert_eq!(std::fs::read(&victim).unwrap(), reference[3].1);
     let kept: Vec<_> = files(victim.parent().unwrap())
@@ -190,23 +207,11 @@ fn the_committed_archive_reproduces_bit_for_bit() {
             held, 220,
             "{spec}: the archive should hold its whole paper-scale grid"
         );
-        let out = run_ok(
-            xtask()
-                .args([
-                    "reproduce",
-                    spec,
-                    "--verify",
-                    "2",
-                    "--jobs",
-                    "2",
-                    "--results",
-                ])
-                .arg(scratch.path()),
+        let report = reproduce_report(
+            Path::new(spec),
+            scratch.path(),
+            &["--verify", "2", "--jobs", "2"],
         );
-        let log = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            log.contains("0 taken from other specs, 220 from the archive, 0 trained now"),
-            "{log}"
-        );
+        assert_eq!(sources(&report), (0, 0, 220, 0), "{spec}");
     }
 }

@@ -55,6 +55,32 @@ pub fn reproduce(spec: &Path, results: &Path, extra: &[&str]) -> Output {
     )
 }
 
+/// What `reproduce --report-json` said of its last grid execution, as JSON.
+pub fn reproduce_report(spec: &Path, results: &Path, extra: &[&str]) -> serde_json::Value {
+    let file = results.with_extension("report.jsonl");
+    let _ = std::fs::remove_file(&file);
+    let mut args = vec!["--report-json", file.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    reproduce(spec, results, &args);
+    let text = std::fs::read_to_string(&file).unwrap();
+    serde_json::from_str(text.lines().last().expect("one report line")).unwrap()
+}
+
+/// `(already finished, from other specs, from the archive, trained now)` of a report.
+pub fn sources(report: &serde_json::Value) -> (u64, u64, u64, u64) {
+    let n = |k: &str| {
+        report[k]
+            .as_u64()
+            .unwrap_or_else(|| panic!("{k} in {report}"))
+    };
+    (
+        n("already_finished"),
+        n("from_other_specs"),
+        n("from_archive"),
+        n("trained"),
+    )
+}
+
 /// Every file below `dir` (relative path, bytes), sorted. Files that vanish while being
 /// listed (a concurrent writer renaming its temporary file) are skipped.
 pub fn files(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {

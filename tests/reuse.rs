@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{Scratch, files};
+use common::{Scratch, files, reproduce_report, sources};
 use std::path::Path;
 
 fn spec(name: &str, ls: &str, label_of_schedule: Option<&str>) -> String {
@@ -24,9 +24,9 @@ nao2 = [90]
     )
 }
 
-/// `reproduce`'s log (stderr).
-fn reproduce_log(spec_file: &Path, results: &Path, extra: &[&str]) -> String {
-    String::from_utf8_lossy(&common::reproduce(spec_file, results, extra).stderr).into_owned()
+/// Where `reproduce` took its runs from: (already finished, other specs, archive, trained).
+fn reproduce_sources(spec_file: &Path, results: &Path, extra: &[&str]) -> (u64, u64, u64, u64) {
+    sources(&reproduce_report(spec_file, results, extra))
 }
 
 #[test]
@@ -39,26 +39,13 @@ fn identical_runs_are_taken_from_other_specs() {
     let shared = scratch.path().join("shared");
     let alone = scratch.path().join("alone");
 
-    let log = reproduce_log(&a, &shared, &[]);
-    assert!(
-        log.contains("0 taken from other specs, 0 from the archive, 4 trained now"),
-        "{log}"
-    );
-    let log = reproduce_log(&b, &shared, &[]);
-    assert!(
-        log.contains("2 taken from other specs, 0 from the archive, 4 trained now"),
-        "{log}"
-    );
+    assert_eq!(reproduce_sources(&a, &shared, &[]), (0, 0, 0, 4));
+    assert_eq!(reproduce_sources(&b, &shared, &[]), (0, 2, 0, 4));
     // Rerunning finds everything finished.
-    let log = reproduce_log(&b, &shared, &[]);
-    assert!(log.contains("6 already finished, 0 taken"), "{log}");
+    assert_eq!(reproduce_sources(&b, &shared, &[]), (6, 0, 0, 0));
 
     // B on its own, and B refusing to reuse, give the same files as B with two runs copied.
-    let log = reproduce_log(&b, &alone, &[]);
-    assert!(
-        log.contains("0 taken from other specs, 0 from the archive, 6 trained now"),
-        "{log}"
-    );
+    assert_eq!(reproduce_sources(&b, &alone, &[]), (0, 0, 0, 6));
     let b_files = |root: &Path| files(&root.join("b/paper"));
     let same = |x: &Path, y: &Path| {
         let (fx, fy) = (b_files(x), b_files(y));
@@ -72,20 +59,12 @@ fn identical_runs_are_taken_from_other_specs() {
     };
     same(&shared, &alone);
     let never = scratch.path().join("never");
-    reproduce_log(&a, &never, &[]);
-    let log = reproduce_log(&b, &never, &["--no-reuse"]);
-    assert!(
-        log.contains("0 taken from other specs, 0 from the archive, 6 trained now"),
-        "{log}"
-    );
+    reproduce_sources(&a, &never, &[]);
+    assert_eq!(reproduce_sources(&b, &never, &["--no-reuse"]), (0, 0, 0, 6));
     same(&never, &alone);
 
     // The same schedule under another label is the same run.
     let c = scratch.path().join("c.toml");
     std::fs::write(&c, spec("c", "[0.0]", Some("renamed"))).unwrap();
-    let log = reproduce_log(&c, &shared, &[]);
-    assert!(
-        log.contains("4 taken from other specs, 0 from the archive, 0 trained now"),
-        "{log}"
-    );
+    assert_eq!(reproduce_sources(&c, &shared, &[]), (0, 4, 0, 0));
 }

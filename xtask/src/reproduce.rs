@@ -54,6 +54,56 @@ pub struct ReproduceArgs {
     /// and L) and fail unless each is bit for bit its archived record.
     #[arg(long, value_name = "N", conflicts_with_all = ["status", "partial"])]
     verify: Option<usize>,
+    /// Append what each spec's grid execution did to FILE as one JSON line (spec, scale, runs
+    /// selected, already finished, taken from other specs, from the archive, trained now,
+    /// failed, rejected, steps, seconds), for scripts; the log says the same in prose. A
+    /// relative path is relative to the workspace root.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["status", "partial"])]
+    report_json: Option<PathBuf>,
+}
+
+/// One line of `--report-json`.
+#[derive(serde::Serialize)]
+struct ExecutionReport<'a> {
+    spec: &'a str,
+    scale: &'a str,
+    selected: usize,
+    already_finished: usize,
+    from_other_specs: usize,
+    from_archive: usize,
+    trained: usize,
+    failed: Vec<String>,
+    rejected: Vec<&'a str>,
+    steps: u64,
+    seconds: f64,
+}
+
+fn append_report(
+    path: &Path,
+    spec: &Spec,
+    report: &feedfreq_bench_harness::runner::GridReport,
+) -> Result<()> {
+    use std::io::Write;
+    let line = ExecutionReport {
+        spec: &spec.name,
+        scale: spec.scale.name(),
+        selected: report.selected,
+        already_finished: report.skipped,
+        from_other_specs: report.reused,
+        from_archive: report.archived,
+        trained: report.completed,
+        failed: report.failed.iter().map(|(k, _)| k.to_string()).collect(),
+        rejected: report.rejected.iter().map(|(p, _)| p.as_str()).collect(),
+        steps: report.steps,
+        seconds: report.seconds,
+    };
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .with_context(|| format!("--report-json {}", path.display()))?;
+    writeln!(file, "{}", serde_json::to_string(&line)?)
+        .with_context(|| format!("--report-json {}", path.display()))
 }
 
 /// The archive of `args`, read once per command.
@@ -210,8 +260,11 @@ fn run_spec(
     )?;
     for (path, reason) in &report.rejected {
         eprintln!(
-            "rejected a stored run file, kept as {path}: it {reason}; the run is trained again"
+            "rejected a stored run file, kept as {path}: it {reason}; the run is taken again from shared runs or the archive, or retrained"
         );
+    }
+    if let Some(path) = &args.report_json {
+        append_report(&paths::resolve(path), &spec, &report)?;
     }
     eprintln!(
         "{} runs selected: {} already finished, {} taken from other specs, {} from the archive, {} trained now ({} steps in {:.1} s, {:.0} steps/s)",
