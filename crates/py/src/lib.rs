@@ -103,9 +103,7 @@ struct Task {
     pair: usize,
     epoch: u32,
     cumulative_steps: u64,
-    consultations: u64,
     state: Vec<f32>,
-    action: Vec<f32>,
 }
 
 impl Task {
@@ -124,7 +122,6 @@ impl Task {
         self.episodes = 0;
         self.epoch = 0;
         self.cumulative_steps = 0;
-        self.consultations = 0;
     }
 
     fn observation<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
@@ -172,10 +169,7 @@ impl Task {
         };
         let data = dataset(Datasets::generate(&cond, dataset_seed), self::split(split)?);
         let interaction = Interaction::new(cond.clone(), schedule.clone(), teacher, charge, 0);
-        let (sd, ad) = (
-            interaction.env().state_dim(),
-            interaction.env().action_dim(),
-        );
+        let sd = interaction.env().state_dim();
         Ok(Task {
             permutation: (0..data.len()).collect(),
             condition: cond,
@@ -190,9 +184,7 @@ impl Task {
             pair: 0,
             epoch: 0,
             cumulative_steps: 0,
-            consultations: 0,
             state: vec![0.0; sd],
-            action: vec![0.0; ad],
         })
     }
 
@@ -207,13 +199,13 @@ impl Task {
         let within = (self.episodes % n as u64) as usize;
         if within == 0 {
             // A new pass over the pairs: the next epoch of the schedule.
-            self.consultations += self.interaction.feedback().counts().consultations;
             self.epoch += 1;
+            let consultations = self.interaction.feedback().totals().consultations;
             self.interaction.begin_epoch(&Progress {
                 epoch: self.epoch,
                 cumulative_steps: self.cumulative_steps,
                 failure_rate: None,
-                consultations: self.consultations,
+                consultations,
             });
             if self.order == GoalOrder::Shuffled {
                 // Fisher–Yates from 53-bit unit draws.
@@ -244,12 +236,12 @@ impl Task {
         let a = action
             .as_slice()
             .map_err(|e| value_error(format!("action: {e}")))?;
-        if a.len() != self.action.len() {
+        if a.len() != self.action_dim() {
             return Err(value_error(format!(
                 "action: {} values, but {} has {} moving joints",
                 a.len(),
                 self.condition.name(),
-                self.action.len()
+                self.action_dim()
             )));
         }
         if let Some(i) = a.iter().position(|x| !(-1.0..=1.0).contains(x)) {
@@ -259,8 +251,7 @@ impl Task {
                 a[i]
             )));
         }
-        self.action.copy_from_slice(a);
-        let s = self.interaction.step(&self.action);
+        let s = self.interaction.step(a);
         self.cumulative_steps += 1;
         let obs = self.observation(py);
         Ok((
@@ -283,7 +274,7 @@ impl Task {
     }
     #[getter]
     fn action_dim(&self) -> usize {
-        self.action.len()
+        self.interaction.env().action_dim()
     }
     #[getter]
     fn steps_max(&self) -> u32 {

@@ -22,7 +22,6 @@ pass. One pass over the split is one epoch of an ``ask_likelihood`` schedule.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple, Union
 
@@ -68,13 +67,7 @@ def _schedule_arguments(ask_likelihood: AskLikelihood):
     if isinstance(ask_likelihood, (bool, np.bool_)):
         raise ValueError("ask_likelihood: a number in [0, 1), a Schedule or (epoch, L) pieces, not a bool")
     if isinstance(ask_likelihood, (int, float, np.integer, np.floating)):
-        value = float(ask_likelihood)
-        if not (0.0 <= value < 1.0):
-            raise ValueError(
-                f"ask_likelihood = {value}: allowed are 0 <= L < 1 "
-                "(the paper uses 0.0 ... 0.9 and 0.99)"
-            )
-        return value, None
+        return float(ask_likelihood), None  # its range is checked by the Rust schedule
     try:
         return None, [(int(e), float(l)) for e, l in ask_likelihood]
     except (TypeError, ValueError):
@@ -109,16 +102,13 @@ class ReachingEnv(gymnasium.Env):
                 raise ValueError(f"{name} = {value!r}: allowed are None or an integer >= 0")
         if not isinstance(dataset_seed, (int, np.integer)) or dataset_seed < 0:
             raise ValueError(f"dataset_seed = {dataset_seed!r}: allowed is an integer >= 0")
-        error_rate = float(error_rate)
-        if math.isnan(error_rate):
-            raise ValueError("error_rate = nan: allowed is a probability in [0, 1)")
         self._task = _core.Task(
             condition,
             constant,
             pieces,
             int(dataset_seed),
             split,
-            error_rate,
+            float(error_rate),
             correction_budget,
             consultation_budget,
             steps_max_counts,
