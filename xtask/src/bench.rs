@@ -203,7 +203,7 @@ fn independent_learners(
     n: usize,
     steps: u64,
 ) -> Result<f64> {
-    let condition = Condition::by_name(&spec.conditions[0])?;
+    let condition = Condition::by_name(feedfreq_bench_harness::sets::task_of(&spec.conditions[0]))?;
     let data = Datasets::generate(&condition, spec.dataset_seed);
     let configs = (1..=n as u64)
         .map(|seed| timed_config(&condition, &spec.hyperparams[condition.name()], 0.5, seed))

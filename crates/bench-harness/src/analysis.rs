@@ -113,6 +113,95 @@ pub fn load(spec: &Spec, store: &Store) -> Result<Vec<ConditionRuns>, AnalysisEr
     Ok(out)
 }
 
+/// The analysis across hyperparameter sets ([`crate::sets`]): `<spec>-sets.md` / `.csv` (one
+/// row per set), `<spec>-sets-cells.md` (each paper cell's share of agreeing sets, with more
+/// than one L) and `<spec>-sets-objective.svg` (the search's objective against the baseline's
+/// rise after the best).
+fn sets_outputs(
+    spec: &Spec,
+    set_groups: &[(String, Vec<feedfreq_stats::Group>)],
+    late: &[(String, Vec<feedfreq_stats::divergence::GroupDivergence>)],
+    comparison: Option<&crate::paper::Comparison>,
+    dir: &Path,
+    out: &mut Outputs,
+) -> Result<(), AnalysisError> {
+    use crate::sets::{SetsTable, cell_agreement, cell_agreement_markdown};
+    let mut table = SetsTable::default();
+    for (label, groups) in set_groups {
+        let lates = &late
+            .iter()
+            .find(|(c, _)| c == label)
+            .expect("every condition has its divergence")
+            .1;
+        table.add(label, &spec.sets[label], groups, lates, comparison)?;
+    }
+    let baseline = spec.schedules[0].label.as_str();
+    let highest = (spec.schedules.len() > 1)
+        .then(|| spec.schedules.last().expect("more than one").label.as_str());
+    out.write(
+        dir.join(format!("{}-sets.md", spec.name)),
+        &table.to_markdown(baseline, highest),
+    )?;
+    out.write(dir.join(format!("{}-sets.csv", spec.name)), &table.to_csv())?;
+    if let (Some(cmp), Some(_)) = (comparison, highest) {
+        let only_sets = crate::paper::Comparison {
+            rows: cmp
+                .rows
+                .iter()
+                .filter(|r| spec.sets.contains_key(&r.condition))
+                .cloned()
+                .collect(),
+        };
+        if !only_sets.rows.is_empty() {
+            out.write(
+                dir.join(format!("{}-sets-cells.md", spec.name)),
+                &cell_agreement_markdown(&cell_agreement(&only_sets)),
+            )?;
+        }
+    }
+    let series: Vec<plot::ScatterSeries> = table
+        .conditions()
+        .into_iter()
+        .map(|c| {
+            let rows: Vec<_> = table
+                .rows
+                .iter()
+                .filter(|r| r.info.condition == c)
+                .collect();
+            plot::ScatterSeries {
+                label: c.to_owned(),
+                points: rows
+                    .iter()
+                    .map(|r| (r.info.objective, 100.0 * r.baseline.rise.mean))
+                    .collect(),
+                marked: rows
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, r)| r.baseline.diverged > 0)
+                    .map(|(i, _)| i)
+                    .collect(),
+            }
+        })
+        .collect();
+    let title = format!(
+        "{}: each set's search objective and late rise at L = {baseline}",
+        spec.name
+    );
+    out.plot(
+        dir.join(format!("{}-sets-objective.svg", spec.name)),
+        |path| {
+            plot::scatter(
+                path,
+                &title,
+                "search objective (validation positioning error, goal radii)",
+                "mean rise after the best (percentage points)",
+                "a diverged agent",
+                &series,
+            )
+        },
+    )
+}
+
 /// Files an analysis wrote.
 #[derive(Debug, Default)]
 pub struct Outputs {
@@ -291,6 +380,7 @@ fn analyse_runs(
             let mut robust = RobustTable::default();
             let mut late = Vec::new();
             let mut bars = Vec::new();
+            let mut set_groups = Vec::new();
             for cr in &runs {
                 let groups = cr.curve_groups(spec.step_axis)?;
                 table.add_condition(&cr.condition, &groups, 0, &spec.thresholds[&cr.condition])?;
@@ -305,6 +395,9 @@ fn analyse_runs(
                 if spec.kind == Kind::Curves {
                     bars.extend(figures(spec, cr, &groups, &dir, &mut out)?);
                 }
+                if spec.sets.contains_key(&cr.condition) {
+                    set_groups.push((cr.condition.clone(), groups));
+                }
             }
             if spec.kind == Kind::Curves {
                 out.write(
@@ -316,7 +409,11 @@ fn analyse_runs(
                 dir.join(format!("{}-robust.md", spec.name)),
                 &robust.to_markdown(),
             )?;
-            for cr in &runs {
+            // A sweep over sets would draw one figure per set: its robust table has them all.
+            for cr in runs
+                .iter()
+                .filter(|cr| !spec.sets.contains_key(&cr.condition))
+            {
                 poi_figure(spec, &cr.condition, &robust, &dir, &mut out)?;
             }
             out.write(
@@ -342,6 +439,16 @@ fn analyse_runs(
                 out.plot(dir.join(format!("{}-vs-paper.svg", spec.name)), |path| {
                     plot::agreement(path, &title, cmp)
                 })?;
+            }
+            if !set_groups.is_empty() {
+                sets_outputs(
+                    spec,
+                    &set_groups,
+                    &late,
+                    comparison.as_ref(),
+                    &dir,
+                    &mut out,
+                )?;
             }
             out.comparison = comparison;
             out.table = Some(table);

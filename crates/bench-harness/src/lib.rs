@@ -20,6 +20,7 @@ pub mod grid;
 pub mod paper;
 pub mod plot;
 pub mod runner;
+pub mod sets;
 pub mod spec;
 pub mod store;
 pub mod tuning;

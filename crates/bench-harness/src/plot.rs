@@ -341,6 +341,82 @@ pub fn complexity(path: &Path, labels: &[String], series: &[ComplexitySeries]) -
     root.present().map_err(&e)
 }
 
+/// One condition's points on a scatter across hyperparameter sets.
+#[derive(Debug)]
+pub struct ScatterSeries {
+    pub label: String,
+    /// `(x, y)` per set.
+    pub points: Vec<(f64, f64)>,
+    /// Indices into `points` drawn as filled (e.g. sets with a diverged agent).
+    pub marked: Vec<usize>,
+}
+
+/// A scatter, one colour per series, marked points filled, the others hollow; linear axes
+/// from 0 (or the lowest value) to a little above the highest.
+pub fn scatter(
+    path: &Path,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    marked_desc: &str,
+    series: &[ScatterSeries],
+) -> PlotResult {
+    let e = err(path);
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let all = || series.iter().flat_map(|s| s.points.iter().copied());
+    let span = |v: &mut dyn Iterator<Item = f64>| {
+        let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        let (lo, hi) = if lo.is_finite() {
+            (lo.min(0.0), hi)
+        } else {
+            (0.0, 1.0)
+        };
+        (
+            lo,
+            if hi > lo {
+                hi + 0.05 * (hi - lo)
+            } else {
+                lo + 1.0
+            },
+        )
+    };
+    let (x0, x1) = span(&mut all().map(|p| p.0));
+    let (y0, y1) = span(&mut all().map(|p| p.1));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()
+        .map_err(&e)?;
+    for (j, s) in series.iter().enumerate() {
+        let c = Palette99::pick(j).to_rgba();
+        chart
+            .draw_series(s.points.iter().enumerate().map(|(i, &p)| {
+                let style = if s.marked.contains(&i) {
+                    c.filled()
+                } else {
+                    c.stroke_width(2)
+                };
+                Circle::new(p, 5, style)
+            }))
+            .map_err(&e)?
+            .label(format!("{} (filled: {marked_desc})", s.label))
+            .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
+    }
+    legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(&e)?;
+    root.present().map_err(&e)
+}
+
 fn agreement_colour(a: Agreement) -> RGBColor {
     match a {
         Agreement::SameSign => RGBColor(76, 175, 80),

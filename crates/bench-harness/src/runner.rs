@@ -71,7 +71,8 @@ pub fn run_config(spec: &Spec, key: &RunKey) -> RunConfig {
         .schedule
         .clone();
     RunConfig {
-        condition: Condition::by_name(&key.condition).expect("checked by the spec"),
+        condition: Condition::by_name(crate::sets::task_of(&key.condition))
+            .expect("checked by the spec"),
         hyperparams: spec.hyperparams[&key.condition].clone(),
         schedule,
         seed: key.seed,
@@ -190,7 +191,8 @@ fn datasets_of<'a>(
     for key in keys {
         datasets.entry(key.condition.clone()).or_insert_with(|| {
             Datasets::generate(
-                &Condition::by_name(&key.condition).expect("checked by the spec"),
+                &Condition::by_name(crate::sets::task_of(&key.condition))
+                    .expect("checked by the spec"),
                 spec.dataset_seed,
             )
         });
@@ -239,7 +241,7 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
     // changes no result). A counter rather than rayon's splitting, which would start a second
     // worker in the middle of the list.
     let cost = |k: &RunKey| {
-        let c = Condition::by_name(&k.condition).expect("checked");
+        let c = Condition::by_name(crate::sets::task_of(&k.condition)).expect("checked");
         datasets[&k.condition].train.len() * c.steps_max()
     };
     pending.sort_by_key(|(k, _)| std::cmp::Reverse(cost(k)));

@@ -8,6 +8,7 @@
 //! Two kinds train nothing (Tables 1 and 2): they name conditions (and, for Table 2, the
 //! hyperparameter files) and outputs only; grid keys in them are errors.
 
+use crate::sets::{SetInfo, SetSource};
 use feedfreq_cacla::Hyperparams;
 use feedfreq_kinematics::Condition;
 use feedfreq_teacher::{AskLikelihood, Imperfection, Schedule, StepCount};
@@ -122,6 +123,8 @@ pub struct Reduction {
     pub ask_likelihoods: Option<Vec<f64>>,
     pub seeds: Option<u32>,
     pub epochs: Option<u32>,
+    /// Keep the first this many sets of each condition's `[[hyperparam_sets]]`.
+    pub sets: Option<usize>,
 }
 
 /// A spec file as written.
@@ -148,6 +151,10 @@ pub struct SpecFile {
     /// Hyperparameter file per condition (default `experiments/hyperparams/<condition>.toml`).
     #[serde(default)]
     pub hyperparams: BTreeMap<String, PathBuf>,
+    /// Hyperparameter sets to sweep per condition, instead of its one file
+    /// (`[[hyperparam_sets.<condition>]]`; see [`crate::sets`]).
+    #[serde(default)]
+    pub hyperparam_sets: BTreeMap<String, Vec<SetSource>>,
     /// Failure-rate thresholds in percent per condition.
     #[serde(default)]
     pub thresholds: BTreeMap<String, Vec<f64>>,
@@ -214,6 +221,10 @@ pub struct Spec {
     /// Where each condition's hyperparameters were read from.
     #[serde(skip)]
     pub hyperparam_files: BTreeMap<String, PathBuf>,
+    /// The set labels among `conditions` and where their sets come from (empty without
+    /// `[[hyperparam_sets]]`). Not hashed itself: the labels and their hyperparameters are.
+    #[serde(skip)]
+    pub sets: BTreeMap<String, SetInfo>,
     /// Formats to write; not part of the hash (results do not depend on it).
     #[serde(skip)]
     pub outputs: Vec<Output>,
@@ -283,6 +294,7 @@ impl SpecFile {
         let mut conditions = self.conditions.clone();
         let mut ls = self.ask_likelihoods.clone();
         let (mut seeds, mut epochs) = (self.seeds, self.epochs);
+        let mut sets_kept = None;
         // Kinds that train nothing are the same at every scale.
         if scale == Scale::Quick && self.kind.trains() {
             let q = self.quick.clone().ok_or_else(|| {
@@ -292,6 +304,7 @@ impl SpecFile {
             ls = q.ask_likelihoods.unwrap_or(ls);
             seeds = q.seeds.unwrap_or(seeds);
             epochs = q.epochs.unwrap_or(epochs);
+            sets_kept = q.sets;
         }
         if conditions.is_empty() {
             return Err(err("conditions = []: name at least one condition".into()));
@@ -388,7 +401,9 @@ impl SpecFile {
             epochs,
             thresholds,
         };
-        self.finish(file, root, scale, conditions, grid)
+        let mut spec = self.finish(file, root, scale, conditions, grid)?;
+        self.expand_sets(file, root, sets_kept, &mut spec)?;
+        Ok(spec)
     }
 
     /// The `[teacher]` table, checked.
@@ -423,6 +438,7 @@ impl SpecFile {
             thresholds: grid.thresholds,
             hyperparams,
             hyperparam_files,
+            sets: BTreeMap::new(),
             outputs: self.checked_outputs(file)?,
             step_axis: self.step_axis,
             steps_max_counts: self.steps_max_counts,
@@ -446,6 +462,7 @@ impl SpecFile {
             ("step_axis", !self.step_axis.is_default()),
             ("steps_max_counts", !self.steps_max_counts.is_default()),
             ("teacher", !self.teacher.is_ideal()),
+            ("hyperparam_sets", !self.hyperparam_sets.is_empty()),
         ];
         if let Some((key, _)) = unused.iter().find(|(_, given)| *given) {
             return Err(SpecError {
@@ -467,19 +484,26 @@ impl SpecFile {
         root: &Path,
         conditions: &[String],
     ) -> Result<(BTreeMap<String, Hyperparams>, BTreeMap<String, PathBuf>), SpecError> {
-        for key in self.hyperparams.keys() {
-            if !self.conditions.contains(key) {
+        let tables = [
+            ("hyperparams", self.hyperparams.keys().collect::<Vec<_>>()),
+            ("hyperparam_sets", self.hyperparam_sets.keys().collect()),
+        ];
+        for (table, keys) in tables {
+            if let Some(key) = keys.into_iter().find(|k| !self.conditions.contains(k)) {
                 return Err(SpecError {
                     file: file.into(),
                     message: format!(
-                        "`{key}` in [hyperparams] is not one of conditions = {:?}",
+                        "`{key}` in [{table}] is not one of conditions = {:?}",
                         self.conditions
                     ),
                 });
             }
         }
         let (mut values, mut files) = (BTreeMap::new(), BTreeMap::new());
-        for c in conditions {
+        for c in conditions
+            .iter()
+            .filter(|c| !self.hyperparam_sets.contains_key(*c))
+        {
             let path = match self.hyperparams.get(c) {
                 Some(p) if p.is_absolute() => p.clone(),
                 Some(p) => root.join(p),
@@ -493,6 +517,56 @@ impl SpecFile {
             files.insert(c.clone(), path);
         }
         Ok((values, files))
+    }
+
+    /// Replaces each condition of `[[hyperparam_sets]]` by its set labels (in source order),
+    /// each with its set's hyperparameters and the condition's thresholds; `kept` is the
+    /// `[quick]` table's `sets`.
+    fn expand_sets(
+        &self,
+        file: &str,
+        root: &Path,
+        kept: Option<usize>,
+        spec: &mut Spec,
+    ) -> Result<(), SpecError> {
+        let err = |message: String| SpecError {
+            file: file.into(),
+            message,
+        };
+        if self.quick.as_ref().and_then(|q| q.sets) == Some(0) {
+            return Err(err("[quick] sets = 0: allowed is 1 or more".into()));
+        }
+        let mut conditions = Vec::new();
+        for c in std::mem::take(&mut spec.conditions) {
+            let Some(sources) = self.hyperparam_sets.get(&c) else {
+                conditions.push(c);
+                continue;
+            };
+            if self.hyperparams.contains_key(&c) {
+                return Err(err(format!(
+                    "{c} is in both [hyperparams] and [hyperparam_sets]: give one set file or \
+                     sets from trial logs, not both"
+                )));
+            }
+            let mut sets = crate::sets::expand(root, &c, sources).map_err(err)?;
+            if sets.is_empty() {
+                return Err(err(format!(
+                    "[hyperparam_sets] gives {c} no sets (empty list)"
+                )));
+            }
+            sets.truncate(kept.unwrap_or(usize::MAX));
+            let thresholds = spec.thresholds.remove(&c).unwrap_or_default();
+            for (label, info, hp) in sets {
+                spec.hyperparam_files
+                    .insert(label.clone(), root.join(&info.log));
+                spec.hyperparams.insert(label.clone(), hp);
+                spec.thresholds.insert(label.clone(), thresholds.clone());
+                spec.sets.insert(label.clone(), info);
+                conditions.push(label);
+            }
+        }
+        spec.conditions = conditions;
+        Ok(())
     }
 
     fn checked_outputs(&self, file: &str) -> Result<Vec<Output>, SpecError> {
@@ -779,6 +853,7 @@ mod tests {
             "other-sets",
             "fidelity",
             "beyond",
+            "sets",
         ] {
             for entry in std::fs::read_dir(root().join("experiments").join(dir)).unwrap() {
                 paths.push(entry.unwrap().path());

@@ -3,7 +3,8 @@
 //! "Performance Metrics"), and the per-agent late divergence its Discussion describes; and what
 //! the paper leaves out (rliable's and statsmodels' answers, checked against them): the
 //! interquartile mean, the probability of improvement, stratified-bootstrap intervals, Holm and
-//! Benjamini–Hochberg adjusted p-values, and the rank-sum test's power by simulation.
+//! Benjamini–Hochberg adjusted p-values, the rank-sum test's power by simulation, and Spearman's
+//! rank correlation (SciPy's) across hyperparameter sets.
 //!
 //! ```
 //! let r = feedfreq_stats::rank_sum(&[0.10, 0.12, 0.08], &[0.30, 0.25, 0.28]).unwrap();
@@ -15,6 +16,7 @@
 
 pub mod aggregate;
 pub mod bootstrap;
+pub mod correlation;
 pub mod divergence;
 pub mod effect_table;
 pub mod improvement;
@@ -28,6 +30,7 @@ pub mod threshold;
 
 pub use aggregate::iqm;
 pub use bootstrap::{Bootstrap, Interval, percentile};
+pub use correlation::{Correlation, spearman};
 pub use effect_table::{Cell, EffectTable, Row};
 pub use improvement::probability_of_improvement;
 pub use learning_curve::{Curve, Group, MeanCurve, area_under_curve};
