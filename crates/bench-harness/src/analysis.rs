@@ -163,11 +163,7 @@ fn sets_outputs(
         .conditions()
         .into_iter()
         .map(|c| {
-            let rows: Vec<_> = table
-                .rows
-                .iter()
-                .filter(|r| r.info.condition == c)
-                .collect();
+            let rows = table.rows_of(c);
             plot::ScatterSeries {
                 label: c.to_owned(),
                 points: rows

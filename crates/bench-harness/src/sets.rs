@@ -216,8 +216,16 @@ pub struct SetsTable {
     pub rows: Vec<SetRow>,
 }
 
-/// Which measures [`SetsTable::correlations`] relates to the objective.
-pub const CORRELATED: [&str; 4] = ["at horizon", "last", "best", "rise"];
+/// One measure of a set, read off its row.
+pub type Measure = fn(&SetRow) -> f64;
+
+/// The measures [`SetsTable::correlations`] relates to the objective, by name.
+pub const CORRELATED: [(&str, Measure); 4] = [
+    ("at horizon", |r| r.at_horizon),
+    ("last", |r| r.last),
+    ("best", |r| r.baseline.best.mean),
+    ("rise", |r| r.baseline.rise.mean),
+];
 
 impl SetsTable {
     /// Adds the set `label` (`info`), whose groups are `groups` in spec order (the baseline
@@ -285,24 +293,22 @@ impl SetsTable {
     /// Spearman's ρ between the search's objective and each of [`CORRELATED`] over the sets
     /// of `condition` (`None` where there are fewer than three sets or a measure is constant).
     pub fn correlations(&self, condition: &str) -> Vec<(&'static str, Option<Correlation>)> {
-        let rows: Vec<&SetRow> = self
-            .rows
-            .iter()
-            .filter(|r| r.info.condition == condition)
-            .collect();
+        let rows = self.rows_of(condition);
         let objective: Vec<f64> = rows.iter().map(|r| r.info.objective).collect();
-        let measure = |name: &str, r: &SetRow| match name {
-            "at horizon" => r.at_horizon,
-            "last" => r.last,
-            "best" => r.baseline.best.mean,
-            _ => r.baseline.rise.mean,
-        };
         CORRELATED
             .iter()
-            .map(|&name| {
-                let y: Vec<f64> = rows.iter().map(|r| measure(name, r)).collect();
+            .map(|&(name, measure)| {
+                let y: Vec<f64> = rows.iter().map(|r| measure(r)).collect();
                 (name, spearman(&objective, &y).ok())
             })
+            .collect()
+    }
+
+    /// The rows of `condition`'s sets, in order.
+    pub fn rows_of(&self, condition: &str) -> Vec<&SetRow> {
+        self.rows
+            .iter()
+            .filter(|r| r.info.condition == condition)
             .collect()
     }
 
@@ -322,11 +328,7 @@ impl SetsTable {
         let pct = |x: f64| format!("{:.1}", 100.0 * x);
         let mut s = String::new();
         for cond in self.conditions() {
-            let rows: Vec<&SetRow> = self
-                .rows
-                .iter()
-                .filter(|r| r.info.condition == cond)
-                .collect();
+            let rows = self.rows_of(cond);
             let with_diverged = rows.iter().filter(|r| r.baseline.diverged > 0).count();
             let majority = rows
                 .iter()
