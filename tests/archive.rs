@@ -3,8 +3,7 @@
 //! by one ulp, batches of another numerics version are never used, and a damaged run file in a
 //! results folder is set aside and retrained instead of counted as finished.
 
-mod common;
-use common::*;
+use crate::common::*;
 use feedfreq_bench_harness::archive::{Archive, ArchivedRun, BatchHeader, FORMAT, FORMAT_VERSION};
 use feedfreq_bench_harness::runner::run_hash;
 use feedfreq_bench_harness::spec::{Scale, Spec};

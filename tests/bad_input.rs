@@ -1,7 +1,6 @@
 //! Bad input: one clear error line naming what was wrong, a non-zero exit, no results touched.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 const GOOD: &str = r#"
 name = "bad"

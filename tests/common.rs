@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub fn xtask() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_xtask"));
@@ -15,8 +16,13 @@ pub fn xtask() -> Command {
 pub struct Scratch(pub PathBuf);
 
 impl Scratch {
+    /// Unique per call: the tests share one process (tests/main.rs), so the process id alone
+    /// would let two tests with the same tag share a folder.
     pub fn new(tag: &str) -> Scratch {
-        let dir = std::env::temp_dir().join(format!("feedfreq-e2e-{tag}-{}", std::process::id()));
+        static NEXT: AtomicUsize = AtomicUsize::new(0);
+        let n = NEXT.fetch_add(1, Ordering::Relaxed);
+        let dir =
+            std::env::temp_dir().join(format!("feedfreq-e2e-{tag}-{}-{n}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         Scratch(dir)

@@ -7,8 +7,7 @@
 //! reference step count within 5 %, each p-value within a factor of 10^0.5, the same rows, the
 //! same cells present, and the significance and detrimental markers exactly.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 fn parse(text: &str) -> Vec<Vec<String>> {
     text.lines()

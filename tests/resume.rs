@@ -2,8 +2,7 @@
 //! `--status` on the half-done folder counts its runs without touching it), and the files do
 //! not depend on the number of threads.
 
-mod common;
-use common::*;
+use crate::common::*;
 use std::time::{Duration, Instant};
 
 const SPEC: &str = "tests/regression.toml";

@@ -1,9 +1,7 @@
 //! Specs share identical runs: a run another spec saved under the same run hash is copied, not
 //! retrained, and the copy gives the same files as training it.
 
-mod common;
-
-use common::{Scratch, files, reproduce_report, sources};
+use crate::common::{Scratch, files, reproduce_report, sources};
 use std::path::Path;
 
 fn spec(name: &str, ls: &str, label_of_schedule: Option<&str>) -> String {

@@ -3,9 +3,7 @@
 //! files and the table accordingly. A grid still running can be analysed as far as it got
 //! (`--partial`).
 
-mod common;
-
-use common::{Scratch, reproduce, xtask};
+use crate::common::{Scratch, reproduce, xtask};
 use std::path::Path;
 
 #[test]

@@ -1,8 +1,7 @@
 //! `cargo xtask train` end to end: the learning-curve CSV carries the run's cumulative learned
 //! steps and actor updates, and a residual-gradient set trains other numbers than the default.
 
-mod common;
-use common::{Scratch, run_ok, xtask};
+use crate::common::{Scratch, run_ok, xtask};
 
 /// Rows of the CSV as maps from column name to value.
 fn rows(path: &std::path::Path) -> Vec<std::collections::HashMap<String, String>> {

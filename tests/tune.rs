@@ -2,8 +2,7 @@
 //! progress in a batch log, scores any of its trials again, and a longer run of the same search
 //! resumes from the log.
 
-mod common;
-use common::{Scratch, run_ok, xtask};
+use crate::common::{Scratch, run_ok, xtask};
 
 /// A tiny nao2 search into `out`, with `extra` arguments.
 fn tune(out: &std::path::Path, trials: &str, extra: &[&str]) -> std::process::Output {

@@ -3,9 +3,10 @@
 //! Online training drives some gradients to exactly zero (dead ReLU units, a saturated
 //! Softplus), and Adam's moments then decay geometrically through the subnormal range
 //! (below 1.2e-38), where x86 arithmetic is tens of times slower. Measured with
-//! `cargo bench -p feedfreq-nn`: a 7-60-75-4 training step on rotating samples, 54 µs without
-//! flushing, 10.6 µs with it. Flushing changes results only for values below 1.2e-38, which
-//! PyTorch on CPU would keep as subnormals; the effect on learning is nil, the speed-up large.
+//! `cargo bench -p feedfreq-nn --features bench`: a 7-60-75-4 training step on rotating
+//! samples, 54 µs without flushing, 10.6 µs with it. Flushing changes results only for values
+//! below 1.2e-38, which PyTorch on CPU would keep as subnormals; the effect on learning is nil,
+//! the speed-up large.
 //!
 //! The setting is per thread (the MXCSR register on x86-64); on other architectures the guard
 //! does nothing. Runs that must be bit-identical must all use it or all not.

@@ -1,0 +1,15 @@
+//! The workspace's end-to-end tests as one test binary: each file below is a module, so the
+//! suite links once and all its tests run in one parallel test run (`cargo test --test e2e`;
+//! one file's tests: `cargo test --test e2e archive::`).
+
+mod common;
+
+mod archive;
+mod bad_input;
+mod regression;
+mod resume;
+mod reuse;
+mod tables;
+mod tidy;
+mod train;
+mod tune;
