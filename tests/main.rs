@@ -9,6 +9,7 @@ mod bad_input;
 mod regression;
 mod resume;
 mod reuse;
+mod sets;
 mod tables;
 mod tidy;
 mod train;

@@ -5,6 +5,7 @@
 //! Curves are the per-epoch test evaluations (the untrained evaluation is kept in each run file
 //! but, as in the paper, not part of the curves).
 
+use crate::conclusions;
 use crate::export;
 use crate::grid::{RunKey, expand};
 use crate::plot::{self, CurveSeries, ThresholdSeries};
@@ -119,6 +120,7 @@ pub fn load(spec: &Spec, store: &Store) -> Result<Vec<ConditionRuns>, AnalysisEr
 /// rise after the best).
 fn sets_outputs(
     spec: &Spec,
+    effects: &EffectTable,
     set_groups: &[(String, Vec<feedfreq_stats::Group>)],
     late: &[(String, Vec<feedfreq_stats::divergence::GroupDivergence>)],
     comparison: Option<&crate::paper::Comparison>,
@@ -143,6 +145,17 @@ fn sets_outputs(
         &table.to_markdown(baseline, highest),
     )?;
     out.write(dir.join(format!("{}-sets.csv", spec.name)), &table.to_csv())?;
+    if highest.is_some() {
+        let across = conclusions_across_sets(&table, effects);
+        out.write(
+            dir.join(format!("{}-sets-conclusions.md", spec.name)),
+            &conclusions::to_markdown(&across),
+        )?;
+        out.write(
+            dir.join(format!("{}-sets-conclusions.csv", spec.name)),
+            &conclusions::to_csv(&across),
+        )?;
+    }
     if let (Some(cmp), Some(_)) = (comparison, highest) {
         let only_sets = crate::paper::Comparison {
             rows: cmp
@@ -196,6 +209,37 @@ fn sets_outputs(
             )
         },
     )
+}
+
+/// Each of the paper's conclusions over the sets of each condition of `table`, every set's
+/// evidence its rows of `effects` and its late divergence.
+fn conclusions_across_sets(
+    table: &crate::sets::SetsTable,
+    effects: &EffectTable,
+) -> Vec<conclusions::AcrossSets> {
+    let mut out = Vec::new();
+    for cond in table.conditions() {
+        let evidence: Vec<conclusions::Evidence> = table
+            .rows_of(cond)
+            .into_iter()
+            .map(|r| conclusions::Evidence {
+                rows: effects
+                    .rows
+                    .iter()
+                    .filter(|row| row.condition == r.label)
+                    .cloned()
+                    .collect(),
+                divergence: Some(conclusions::DivergenceEvidence {
+                    baseline_agents: r.agents,
+                    baseline_diverged: r.baseline.diverged,
+                    early_best_then_diverged: r.early_best_then_diverged,
+                    highest: r.highest.as_ref().map(|h| (h.rise.n, h.diverged)),
+                }),
+            })
+            .collect();
+        out.extend(conclusions::across_sets(cond, &evidence));
+    }
+    out
 }
 
 /// Files an analysis wrote.
@@ -439,6 +483,7 @@ fn analyse_runs(
             if !set_groups.is_empty() {
                 sets_outputs(
                     spec,
+                    &table,
                     &set_groups,
                     &late,
                     comparison.as_ref(),

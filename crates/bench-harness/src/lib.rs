@@ -15,6 +15,7 @@
 
 pub mod analysis;
 pub mod archive;
+pub mod conclusions;
 pub mod export;
 pub mod grid;
 pub mod paper;

@@ -201,8 +201,8 @@ pub struct SetRow {
     /// The baseline's late divergence.
     pub baseline: GroupDivergence,
     /// Baseline agents that reached their best within the horizon and then rose by at least
-    /// [`DIVERGED_RISE`]: the paper's "diverges after the number of epochs used for the
-    /// optimization", agent by agent.
+    /// [`DIVERGED_RISE`]: agent by agent, the exceptions to the paper's reading that divergence
+    /// begins only after the search's number of epochs (Discussion).
     pub early_best_then_diverged: usize,
     /// The highest L's late divergence (`None` with one schedule).
     pub highest: Option<GroupDivergence>,

@@ -1,0 +1,512 @@
+//! The paper's conclusions as checks on one set's results, so that across hyperparameter sets
+//! ([`crate::sets`]) each conclusion can be said to hold for most, some or none of them.
+//!
+//! Each [`Conclusion`] reads either the set's effect table (our Table 3 rows) or its late
+//! divergence at L = 0 and at the highest L. The paper's own verdict comes from the same check
+//! run on its Table 3 ([`crate::paper::TABLE3`]) where the conclusion is about table cells, and
+//! from its text (the passage cited per conclusion) where it is about divergence, which the table
+//! does not show. The checks, in the order [`CONCLUSIONS`] lists them:
+//!
+//! - **early benefit**: at the first (earliest) threshold some L > 0 is significantly better
+//!   than L = 0 (Discussion: the paper finds early feedback beneficial in every condition but
+//!   KUKA 2 DoF).
+//! - **medium L early**: at the second threshold, the one the paper's task-complexity figure
+//!   reads the best early L at (Discussion), L = 0.5 is significantly better than L = 0.
+//! - **late detriment of high L**: at the last (strictest) threshold some L ≥ 0.9 is
+//!   significantly worse than L = 0.
+//! - **high L not worse in the long run**: in the "best" row no L ≥ 0.9 is significantly worse
+//!   (Discussion: in the long run high L helps or matches the best L everywhere but NAO 4 DoF).
+//! - **L = 0 diverges**: at least one L = 0 agent rises by
+//!   [`feedfreq_stats::divergence::DIVERGED_RISE`] or more after its best (Discussion: low L
+//!   agents diverge after an early optimum in every condition but KUKA 4 DoF).
+//! - **high L protects**: where L = 0 diverges, a smaller share of the highest L's agents
+//!   diverges (Discussion: high L agents do not diverge in KUKA 7, NAO 2 and KUKA 2 DoF;
+//!   Results, NAO 4 DoFs: there the higher L diverge after an earlier best).
+//! - **divergence after the horizon**: where L = 0 diverges, no diverged L = 0 agent had its
+//!   best within the search's horizon (Discussion: wherever divergence occurs, the paper sees
+//!   it begin after the search's number of epochs).
+//!
+//! The complexity band of the Discussion (the best early L lies where the relative task
+//! complexity is 0.78–0.95) is not among them: it needs each set's complexity curve, which a
+//! learning spec does not measure.
+
+use crate::paper::{L_COLUMNS, Level, PaperRow, TABLE3};
+use feedfreq_stats::effect_table::{Cell, Row};
+use feedfreq_stats::threshold::Threshold;
+use std::fmt::Write as _;
+
+/// What one set's runs show, for the checks.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Evidence {
+    /// The set's effect-table rows in table order: the rate thresholds as the spec lists them
+    /// (descending, so the earliest first), then "best".
+    pub rows: Vec<Row>,
+    /// The late divergence, `None` where the conclusion is read off the table only.
+    pub divergence: Option<DivergenceEvidence>,
+}
+
+/// Late divergence at L = 0 and at the highest L of one set.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DivergenceEvidence {
+    pub baseline_agents: usize,
+    pub baseline_diverged: usize,
+    /// Diverged L = 0 agents whose best lay within the search's horizon.
+    pub early_best_then_diverged: usize,
+    /// The highest L's agents and diverged agents (`None` with one schedule).
+    pub highest: Option<(usize, usize)>,
+}
+
+/// One of the paper's conclusions and how to check it.
+#[derive(Clone, Copy, Debug)]
+pub struct Conclusion {
+    /// Short name, the CSV's key.
+    pub id: &'static str,
+    /// The statement as the Markdown prints it.
+    pub statement: &'static str,
+    /// The check on one set: `None` where the set's runs cannot tell (a threshold no L
+    /// reached, no L ≥ 0.9 in the grid, no divergence at L = 0 for a conclusion about it).
+    pub check: fn(&Evidence) -> Option<bool>,
+    /// The paper's verdict per paper condition.
+    pub paper: Verdict,
+}
+
+/// Where the paper's verdict comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum Verdict {
+    /// The check run on the paper's Table 3.
+    Table3,
+    /// Read off the paper's text (per condition; `None`: the paper does not say).
+    Text(fn(&str) -> Option<bool>),
+}
+
+/// The checks, in the module doc's order.
+pub const CONCLUSIONS: [Conclusion; 7] = [
+    Conclusion {
+        id: "early_benefit",
+        statement: "early benefit: some L > 0 better than L = 0 at the first threshold",
+        check: early_benefit,
+        paper: Verdict::Table3,
+    },
+    Conclusion {
+        id: "medium_l_early",
+        statement: "medium L early: L = 0.5 better than L = 0 at the second threshold",
+        check: medium_l_early,
+        paper: Verdict::Table3,
+    },
+    Conclusion {
+        id: "late_detriment_high_l",
+        statement: "late detriment: some L ≥ 0.9 worse than L = 0 at the last threshold",
+        check: late_detriment,
+        paper: Verdict::Table3,
+    },
+    Conclusion {
+        id: "high_l_long_run",
+        statement: "high L not worse in the long run: no L ≥ 0.9 worse in the best row",
+        check: high_l_long_run,
+        paper: Verdict::Table3,
+    },
+    Conclusion {
+        id: "baseline_diverges",
+        statement: "L = 0 diverges: an agent rises ≥ 10 points after its best",
+        check: baseline_diverges,
+        // Discussion, first emphasised observation: all conditions but KUKA 4 DoF.
+        paper: Verdict::Text(|c| Some(c != "kuka4")),
+    },
+    Conclusion {
+        id: "high_l_protects",
+        statement: "high L protects: a smaller share of the highest L's agents diverges",
+        check: high_l_protects,
+        // Discussion: KUKA 7, NAO 2 and KUKA 2 DoF; Results, NAO 4 DoFs: its higher L diverge; KUKA 4 DoF
+        // has no divergence to protect from.
+        paper: Verdict::Text(|c| match c {
+            "nao2" | "kuka2" | "kuka7" => Some(true),
+            "nao4" => Some(false),
+            _ => None,
+        }),
+    },
+    Conclusion {
+        id: "divergence_after_horizon",
+        statement: "divergence after the horizon: no diverged L = 0 agent was best within it",
+        check: divergence_after_horizon,
+        // Discussion: wherever divergence occurs.
+        paper: Verdict::Text(|c| (c != "kuka4").then_some(true)),
+    },
+];
+
+fn rate_rows(e: &Evidence) -> impl Iterator<Item = &Row> {
+    e.rows
+        .iter()
+        .filter(|r| matches!(r.threshold, Threshold::Rate(_)))
+}
+
+fn best_row(e: &Evidence) -> Option<&Row> {
+    e.rows.iter().find(|r| r.threshold == Threshold::Best)
+}
+
+fn is_high(c: &Cell) -> bool {
+    c.label.parse::<f64>().is_ok_and(|l| l >= 0.9)
+}
+
+fn beneficial(c: &Cell) -> bool {
+    c.significant() && c.effect_pp < 0.0
+}
+
+fn early_benefit(e: &Evidence) -> Option<bool> {
+    let cells = rate_rows(e).next()?.cells.as_ref()?;
+    Some(cells.iter().any(beneficial))
+}
+
+fn medium_l_early(e: &Evidence) -> Option<bool> {
+    let cells = rate_rows(e).nth(1)?.cells.as_ref()?;
+    cells.iter().find(|c| c.label == "0.5").map(beneficial)
+}
+
+fn late_detriment(e: &Evidence) -> Option<bool> {
+    let cells = rate_rows(e).last()?.cells.as_ref()?;
+    let high: Vec<&Cell> = cells.iter().filter(|c| is_high(c)).collect();
+    (!high.is_empty()).then(|| high.iter().any(|c| c.detrimental()))
+}
+
+fn high_l_long_run(e: &Evidence) -> Option<bool> {
+    let cells = best_row(e)?.cells.as_ref()?;
+    let high: Vec<&Cell> = cells.iter().filter(|c| is_high(c)).collect();
+    (!high.is_empty()).then(|| !high.iter().any(|c| c.detrimental()))
+}
+
+fn baseline_diverges(e: &Evidence) -> Option<bool> {
+    let d = e.divergence?;
+    (d.baseline_agents > 0).then_some(d.baseline_diverged > 0)
+}
+
+fn high_l_protects(e: &Evidence) -> Option<bool> {
+    let d = e.divergence?;
+    let (agents, diverged) = d.highest?;
+    if d.baseline_diverged == 0 || agents == 0 {
+        return None;
+    }
+    // diverged / agents < baseline_diverged / baseline_agents, in integers.
+    Some(diverged * d.baseline_agents < d.baseline_diverged * agents)
+}
+
+fn divergence_after_horizon(e: &Evidence) -> Option<bool> {
+    let d = e.divergence?;
+    (d.baseline_diverged > 0).then_some(d.early_best_then_diverged == 0)
+}
+
+/// The paper's Table 3 rows of `condition` as our effect-table rows: a printed cell is
+/// significant at its marker's level (p taken as just below it), "-" is not significant.
+pub fn paper_evidence(condition: &str) -> Evidence {
+    let as_row = |r: &PaperRow| Row {
+        condition: r.condition.into(),
+        threshold: match r.threshold_pct {
+            Some(pct) => Threshold::Rate(pct / 100.0),
+            None => Threshold::Best,
+        },
+        reference_steps: None,
+        cells: Some(
+            r.cells
+                .iter()
+                .zip(L_COLUMNS)
+                .map(|(cell, label)| Cell {
+                    label: label.into(),
+                    effect_pp: cell.map_or(0.0, |c| c.effect_pp),
+                    p_value: match cell.map(|c| c.level) {
+                        None => 1.0,
+                        Some(Level::Significant) => 0.01,
+                        Some(Level::Highly) => 1e-4,
+                    },
+                })
+                .collect(),
+        ),
+    };
+    Evidence {
+        rows: TABLE3
+            .iter()
+            .filter(|r| r.condition == condition)
+            .map(as_row)
+            .collect(),
+        divergence: None,
+    }
+}
+
+/// The paper's verdict on `conclusion` for the paper condition `condition`.
+pub fn paper_verdict(conclusion: &Conclusion, condition: &str) -> Option<bool> {
+    match conclusion.paper {
+        Verdict::Table3 => (conclusion.check)(&paper_evidence(condition)),
+        Verdict::Text(f) => f(condition),
+    }
+}
+
+/// One conclusion across the sets of one condition.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AcrossSets {
+    pub condition: String,
+    pub id: &'static str,
+    pub statement: &'static str,
+    pub paper: Option<bool>,
+    /// Sets where it holds.
+    pub holds: usize,
+    /// Sets whose runs can tell.
+    pub measurable: usize,
+    /// Sets in all.
+    pub sets: usize,
+}
+
+/// How widely a conclusion holds across sets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reach {
+    /// More than half of the sets that can tell.
+    Most,
+    /// At least one, at most half.
+    Some,
+    /// None of them.
+    None,
+    /// No set can tell.
+    Untested,
+}
+
+impl Reach {
+    pub fn name(self) -> &'static str {
+        match self {
+            Reach::Most => "most",
+            Reach::Some => "some",
+            Reach::None => "none",
+            Reach::Untested => "untested",
+        }
+    }
+}
+
+impl AcrossSets {
+    pub fn reach(&self) -> Reach {
+        match (self.holds, self.measurable) {
+            (_, 0) => Reach::Untested,
+            (0, _) => Reach::None,
+            (h, m) if 2 * h > m => Reach::Most,
+            _ => Reach::Some,
+        }
+    }
+}
+
+/// Every conclusion over the sets of `condition` (a paper condition, or a variant that
+/// [`feedfreq_kinematics::paper_condition`] maps to one), each set's [`Evidence`] given.
+pub fn across_sets(condition: &str, sets: &[Evidence]) -> Vec<AcrossSets> {
+    let paper_condition = feedfreq_kinematics::paper_condition(condition).unwrap_or(condition);
+    CONCLUSIONS
+        .iter()
+        .map(|c| {
+            let verdicts: Vec<Option<bool>> = sets.iter().map(|e| (c.check)(e)).collect();
+            AcrossSets {
+                condition: condition.to_owned(),
+                id: c.id,
+                statement: c.statement,
+                paper: paper_verdict(c, paper_condition),
+                holds: verdicts.iter().filter(|v| **v == Some(true)).count(),
+                measurable: verdicts.iter().filter(|v| v.is_some()).count(),
+                sets: sets.len(),
+            }
+        })
+        .collect()
+}
+
+fn yes_no(v: Option<bool>) -> &'static str {
+    match v {
+        Some(true) => "yes",
+        Some(false) => "no",
+        None => "—",
+    }
+}
+
+/// Markdown: one row per condition and conclusion.
+pub fn to_markdown(rows: &[AcrossSets]) -> String {
+    let mut s = String::from(
+        "The paper's conclusions across hyperparameter sets (crates/bench-harness/src/\
+         conclusions.rs defines each check; \"paper\" is the same check on Table 3, or the \
+         paper's text for divergence). \"Holds in\": sets where it holds of the sets whose runs \
+         can tell; most = more than half of them.\n\n\
+         | condition | conclusion | paper | holds in | of sets | reach |\n|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} / {} | {} | {} |",
+            r.condition,
+            r.statement,
+            yes_no(r.paper),
+            r.holds,
+            r.measurable,
+            r.sets,
+            r.reach().name()
+        );
+    }
+    s
+}
+
+/// CSV: `condition,conclusion,paper,holds,measurable,sets,reach`.
+pub fn to_csv(rows: &[AcrossSets]) -> String {
+    let mut s = String::from("condition,conclusion,paper,holds,measurable,sets,reach\n");
+    for r in rows {
+        let paper = match r.paper {
+            Some(true) => "yes",
+            Some(false) => "no",
+            None => "",
+        };
+        let _ = writeln!(
+            s,
+            "{},{},{paper},{},{},{},{}",
+            r.condition,
+            r.id,
+            r.holds,
+            r.measurable,
+            r.sets,
+            r.reach().name()
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn verdicts(condition: &str) -> Vec<Option<bool>> {
+        CONCLUSIONS
+            .iter()
+            .map(|c| paper_verdict(c, condition))
+            .collect()
+    }
+
+    #[test]
+    fn the_checks_on_table3_give_the_papers_own_reading() {
+        // Early benefit everywhere but KUKA 2 DoF (Discussion): the checks on the paper's table agree.
+        for c in ["nao2", "nao4", "kuka4", "kuka7"] {
+            assert_eq!(verdicts(c)[0], Some(true), "{c}");
+        }
+        assert_eq!(verdicts("kuka2")[0], Some(false));
+        // High L not worse in the long run everywhere but NAO 4 DoF (Discussion) — and KUKA 4 DoF, whose
+        // best row marks L = 0.99 detrimental (+2.11◆) although the text does not say so.
+        let long_run: Vec<_> = ["nao2", "nao4", "kuka2", "kuka4", "kuka7"]
+            .iter()
+            .map(|c| verdicts(c)[3])
+            .collect();
+        assert_eq!(
+            long_run,
+            [Some(true), Some(false), Some(true), Some(false), Some(true)]
+        );
+        // L = 0.5 at the second threshold: KUKA 2 DoF's 40 % row prints "-" there.
+        assert_eq!(verdicts("kuka2")[1], Some(false));
+        assert_eq!(verdicts("nao2")[1], Some(true));
+        // The last threshold: only NAO 2 DoF has no detrimental L ≥ 0.9.
+        assert_eq!(verdicts("nao2")[2], Some(false));
+        assert_eq!(verdicts("nao4")[2], Some(true));
+        // Divergence from the text.
+        assert_eq!(verdicts("kuka4")[4], Some(false));
+        assert_eq!(verdicts("kuka4")[5], None);
+        assert_eq!(verdicts("nao4")[5], Some(false));
+    }
+
+    fn cell(label: &str, effect_pp: f64, p_value: f64) -> Cell {
+        Cell {
+            label: label.into(),
+            effect_pp,
+            p_value,
+        }
+    }
+
+    fn row(threshold: Threshold, cells: Option<Vec<Cell>>) -> Row {
+        Row {
+            condition: "nao2@t1".into(),
+            threshold,
+            reference_steps: None,
+            cells,
+        }
+    }
+
+    fn diverging(base: (usize, usize), early: usize, high: (usize, usize)) -> Evidence {
+        Evidence {
+            rows: Vec::new(),
+            divergence: Some(DivergenceEvidence {
+                baseline_agents: base.0,
+                baseline_diverged: base.1,
+                early_best_then_diverged: early,
+                highest: Some(high),
+            }),
+        }
+    }
+
+    #[test]
+    fn divergence_checks_compare_shares_and_need_divergence_at_l0() {
+        let protects = |e: &Evidence| high_l_protects(e);
+        assert_eq!(protects(&diverging((20, 4), 0, (20, 1))), Some(true));
+        assert_eq!(protects(&diverging((20, 4), 0, (20, 4))), Some(false));
+        // Shares, not counts: 2 of 5 against 4 of 20.
+        assert_eq!(protects(&diverging((5, 2), 0, (20, 4))), Some(true));
+        assert_eq!(protects(&diverging((20, 0), 0, (20, 3))), None);
+        assert_eq!(
+            baseline_diverges(&diverging((20, 0), 0, (20, 3))),
+            Some(false)
+        );
+        assert_eq!(
+            divergence_after_horizon(&diverging((20, 3), 1, (20, 0))),
+            Some(false)
+        );
+        assert_eq!(
+            divergence_after_horizon(&diverging((20, 3), 0, (20, 0))),
+            Some(true)
+        );
+        assert_eq!(
+            divergence_after_horizon(&diverging((20, 0), 0, (20, 0))),
+            None
+        );
+    }
+
+    #[test]
+    fn table_checks_read_the_right_rows_and_say_when_they_cannot_tell() {
+        let e = Evidence {
+            rows: vec![
+                row(
+                    Threshold::Rate(0.1),
+                    Some(vec![cell("0.5", -3.0, 0.2), cell("0.99", 5.0, 0.3)]),
+                ),
+                row(
+                    Threshold::Rate(0.05),
+                    Some(vec![cell("0.5", -3.0, 0.01), cell("0.99", 5.0, 0.3)]),
+                ),
+                row(Threshold::Rate(0.02), None),
+                row(
+                    Threshold::Best,
+                    Some(vec![cell("0.5", -1.0, 0.01), cell("0.99", 2.0, 0.001)]),
+                ),
+            ],
+            divergence: None,
+        };
+        assert_eq!(early_benefit(&e), Some(false));
+        assert_eq!(medium_l_early(&e), Some(true));
+        // No L reached the last threshold.
+        assert_eq!(late_detriment(&e), None);
+        assert_eq!(high_l_long_run(&e), Some(false));
+        assert_eq!(baseline_diverges(&e), None);
+        let across = across_sets("nao2", &[e.clone(), e]);
+        assert_eq!(across[1].holds, 2);
+        assert_eq!(across[1].reach(), Reach::Most);
+        assert_eq!(across[2].reach(), Reach::Untested);
+        assert_eq!(across[0].reach(), Reach::None);
+        assert_eq!(across[0].paper, Some(true));
+    }
+
+    #[test]
+    fn reach_is_a_share_of_the_sets_that_can_tell() {
+        let a = |holds, measurable| AcrossSets {
+            condition: "nao2".into(),
+            id: "x",
+            statement: "x",
+            paper: None,
+            holds,
+            measurable,
+            sets: 10,
+        };
+        assert_eq!(a(3, 5).reach(), Reach::Most);
+        assert_eq!(a(2, 4).reach(), Reach::Some);
+        assert_eq!(a(0, 4).reach(), Reach::None);
+        assert_eq!(a(0, 0).reach(), Reach::Untested);
+    }
+}

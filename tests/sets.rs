@@ -1,0 +1,74 @@
+//! A spec over hyperparameter sets end to end: the shipped `experiments/sets/sweep-nao2.toml`
+//! at quick scale trains its first two sets over two L and writes the per-set table, the
+//! per-cell agreement and the paper's conclusions across the sets.
+
+use crate::common::{Scratch, reproduce};
+use std::path::Path;
+
+fn csv_rows(path: &Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect()
+}
+
+#[test]
+fn a_sweep_over_sets_writes_its_tables_and_the_conclusions() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let scratch = Scratch::new("sets");
+    let results = scratch.path().join("results");
+    reproduce(
+        &root.join("experiments/sets/sweep-nao2.toml"),
+        &results,
+        &["--scale", "quick", "--jobs", "2"],
+    );
+    let dir = results.join("sets-sweep-nao2/quick");
+
+    let sets = csv_rows(&dir.join("sets-sweep-nao2-sets.csv"));
+    let set_column = sets[0].iter().position(|c| c == "set").unwrap();
+    let labels: Vec<&str> = sets[1..].iter().map(|r| r[set_column].as_str()).collect();
+    // `[quick] sets = 2`: the first two trials of the first log, in the spec's order.
+    assert_eq!(labels, ["nao2@trial28", "nao2@trial17"]);
+    assert!(dir.join("sets-sweep-nao2-sets-cells.md").is_file());
+
+    let conclusions = csv_rows(&dir.join("sets-sweep-nao2-sets-conclusions.csv"));
+    assert_eq!(
+        conclusions[0],
+        [
+            "condition",
+            "conclusion",
+            "paper",
+            "holds",
+            "measurable",
+            "sets",
+            "reach"
+        ]
+    );
+    let body = &conclusions[1..];
+    let ids: Vec<&str> = body.iter().map(|r| r[1].as_str()).collect();
+    assert_eq!(
+        ids,
+        [
+            "early_benefit",
+            "medium_l_early",
+            "late_detriment_high_l",
+            "high_l_long_run",
+            "baseline_diverges",
+            "high_l_protects",
+            "divergence_after_horizon"
+        ]
+    );
+    // The paper's verdicts for NAO 2 DoF: the checks on its Table 3 and its text.
+    let paper: Vec<&str> = body.iter().map(|r| r[2].as_str()).collect();
+    assert_eq!(paper, ["yes", "yes", "no", "yes", "yes", "yes", "yes"]);
+    for r in body {
+        assert_eq!(r[0], "nao2");
+        assert_eq!(r[5], "2", "two sets: {r:?}");
+        let holds: usize = r[3].parse().unwrap();
+        let measurable: usize = r[4].parse().unwrap();
+        assert!(holds <= measurable && measurable <= 2, "{r:?}");
+    }
+    // Both sets train L = 0 for four epochs with two agents: the baseline's divergence can
+    // always be told.
+    assert_eq!(body[4][4], "2");
+}
