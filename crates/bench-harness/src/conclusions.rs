@@ -70,6 +70,13 @@ pub struct Conclusion {
     pub paper: Verdict,
 }
 
+/// Conclusions are one of [`CONCLUSIONS`], told apart by their id.
+impl PartialEq for Conclusion {
+    fn eq(&self, other: &Self) -> bool {
+        self.id == other.id
+    }
+}
+
 /// Where the paper's verdict comes from.
 #[derive(Clone, Copy, Debug)]
 pub enum Verdict {
@@ -80,7 +87,7 @@ pub enum Verdict {
 }
 
 /// The checks, in the module doc's order.
-pub const CONCLUSIONS: [Conclusion; 7] = [
+pub static CONCLUSIONS: [Conclusion; 7] = [
     Conclusion {
         id: "early_benefit",
         statement: "early benefit: some L > 0 better than L = 0 at the first threshold",
@@ -161,16 +168,21 @@ fn medium_l_early(e: &Evidence) -> Option<bool> {
     cells.iter().find(|c| c.label == "0.5").map(beneficial)
 }
 
+/// Whether some L ≥ 0.9 of `row` is significantly worse than L = 0 (`None`: the row was not
+/// reached, or the grid has no L ≥ 0.9).
+fn high_l_detrimental(row: &Row) -> Option<bool> {
+    let cells = row.cells.as_ref()?;
+    let mut high = cells.iter().filter(|c| is_high(c)).peekable();
+    high.peek()?;
+    Some(high.any(Cell::detrimental))
+}
+
 fn late_detriment(e: &Evidence) -> Option<bool> {
-    let cells = rate_rows(e).last()?.cells.as_ref()?;
-    let high: Vec<&Cell> = cells.iter().filter(|c| is_high(c)).collect();
-    (!high.is_empty()).then(|| high.iter().any(|c| c.detrimental()))
+    high_l_detrimental(rate_rows(e).last()?)
 }
 
 fn high_l_long_run(e: &Evidence) -> Option<bool> {
-    let cells = best_row(e)?.cells.as_ref()?;
-    let high: Vec<&Cell> = cells.iter().filter(|c| is_high(c)).collect();
-    (!high.is_empty()).then(|| !high.iter().any(|c| c.detrimental()))
+    high_l_detrimental(best_row(e)?).map(|worse| !worse)
 }
 
 fn baseline_diverges(e: &Evidence) -> Option<bool> {
@@ -241,8 +253,7 @@ pub fn paper_verdict(conclusion: &Conclusion, condition: &str) -> Option<bool> {
 #[derive(Clone, Debug, PartialEq)]
 pub struct AcrossSets {
     pub condition: String,
-    pub id: &'static str,
-    pub statement: &'static str,
+    pub conclusion: &'static Conclusion,
     pub paper: Option<bool>,
     /// Sets where it holds.
     pub holds: usize,
@@ -297,8 +308,7 @@ pub fn across_sets(condition: &str, sets: &[Evidence]) -> Vec<AcrossSets> {
             let verdicts: Vec<Option<bool>> = sets.iter().map(|e| (c.check)(e)).collect();
             AcrossSets {
                 condition: condition.to_owned(),
-                id: c.id,
-                statement: c.statement,
+                conclusion: c,
                 paper: paper_verdict(c, paper_condition),
                 holds: verdicts.iter().filter(|v| **v == Some(true)).count(),
                 measurable: verdicts.iter().filter(|v| v.is_some()).count(),
@@ -308,11 +318,12 @@ pub fn across_sets(condition: &str, sets: &[Evidence]) -> Vec<AcrossSets> {
         .collect()
 }
 
-fn yes_no(v: Option<bool>) -> &'static str {
+/// "yes", "no", or `unknown` where the paper does not say.
+fn yes_no(v: Option<bool>, unknown: &'static str) -> &'static str {
     match v {
         Some(true) => "yes",
         Some(false) => "no",
-        None => "—",
+        None => unknown,
     }
 }
 
@@ -330,8 +341,8 @@ pub fn to_markdown(rows: &[AcrossSets]) -> String {
             s,
             "| {} | {} | {} | {} / {} | {} | {} |",
             r.condition,
-            r.statement,
-            yes_no(r.paper),
+            r.conclusion.statement,
+            yes_no(r.paper, "—"),
             r.holds,
             r.measurable,
             r.sets,
@@ -345,16 +356,12 @@ pub fn to_markdown(rows: &[AcrossSets]) -> String {
 pub fn to_csv(rows: &[AcrossSets]) -> String {
     let mut s = String::from("condition,conclusion,paper,holds,measurable,sets,reach\n");
     for r in rows {
-        let paper = match r.paper {
-            Some(true) => "yes",
-            Some(false) => "no",
-            None => "",
-        };
         let _ = writeln!(
             s,
-            "{},{},{paper},{},{},{},{}",
+            "{},{},{},{},{},{},{}",
             r.condition,
-            r.id,
+            r.conclusion.id,
+            yes_no(r.paper, ""),
             r.holds,
             r.measurable,
             r.sets,
@@ -497,8 +504,7 @@ mod tests {
     fn reach_is_a_share_of_the_sets_that_can_tell() {
         let a = |holds, measurable| AcrossSets {
             condition: "nao2".into(),
-            id: "x",
-            statement: "x",
+            conclusion: &CONCLUSIONS[0],
             paper: None,
             holds,
             measurable,
