@@ -2,12 +2,12 @@
 
 use crate::{paths, table1, table2};
 use anyhow::{Context, Result, bail};
-use feedfreq_bench_harness::analysis;
 use feedfreq_bench_harness::archive::Archive;
 use feedfreq_bench_harness::grid::Shard;
 use feedfreq_bench_harness::runner::{self, GridOptions, run_grid};
 use feedfreq_bench_harness::spec::{Kind, Scale, Spec};
 use feedfreq_bench_harness::store::{Store, write_atomic};
+use feedfreq_report::analysis;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

@@ -1,25 +1,19 @@
 //! The experiment machinery of feedfreq: TOML specs → a grid of independent runs → a parallel,
-//! resumable runner → a result store of one file per run → statistics → tables and SVG figures.
+//! resumable runner → a result store of one file per run (and the committed run archive).
+//! Turning stored runs into tables and figures is `feedfreq-report`'s job.
 //!
 //! Data flow: [`spec::Spec::load`] checks a spec at a scale; [`grid::expand`] lists its runs
 //! (optionally one [`grid::Shard`]); [`runner::run_grid`] trains the pending ones on worker
 //! threads, longest first, and saves each through [`store::Store`] (atomic writes, spec hash,
-//! resume); then
-//! [`analysis::analyse`] turns the stored curves into the spec's outputs with `feedfreq-stats`
-//! and [`plot`] ([`analysis::analyse_partial`]: the runs finished so far, into `partial/`;
-//! [`runner::grid_status`]: what a grid would do, touching nothing). [`tuning`] runs the paper's hyperparameter search (Table 2) on the same learner.
+//! resume; [`runner::grid_status`]: what a grid would do, touching nothing). [`tuning`] runs the paper's hyperparameter search (Table 2) on the same learner.
 //!
 //! Invariants: a run's file depends only on the spec, its key and the build (never on the
 //! thread count or on other runs); a store never mixes results of two spec hashes; finished
-//! results are never deleted. Plots use plotters' SVG backend, which needs no system fonts.
+//! results are never deleted.
 
-pub mod analysis;
 pub mod archive;
-pub mod conclusions;
 pub mod export;
 pub mod grid;
-pub mod paper;
-pub mod plot;
 pub mod runner;
 pub mod sets;
 pub mod spec;

@@ -78,7 +78,8 @@ pub enum StoreError {
     },
 }
 
-pub(crate) fn io(path: &Path, e: impl std::fmt::Display) -> StoreError {
+/// A [`StoreError::Io`] naming `path`.
+pub fn io(path: &Path, e: impl std::fmt::Display) -> StoreError {
     StoreError::Io {
         path: path.display().to_string(),
         message: e.to_string(),

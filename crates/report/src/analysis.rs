@@ -6,12 +6,12 @@
 //! but, as in the paper, not part of the curves).
 
 use crate::conclusions;
-use crate::export;
-use crate::grid::{RunKey, expand};
 use crate::plot::{self, CurveSeries, ThresholdSeries};
-use crate::runner::run_hash;
-use crate::spec::{Kind, Output, Spec, axis_note, axis_title};
-use crate::store::{RunRecord, Store, StoreError, write_atomic};
+use feedfreq_bench_harness::export;
+use feedfreq_bench_harness::grid::{RunKey, expand};
+use feedfreq_bench_harness::runner::run_hash;
+use feedfreq_bench_harness::spec::{Kind, Output, Spec, axis_note, axis_title};
+use feedfreq_bench_harness::store::{RunRecord, Store, StoreError, write_atomic};
 use feedfreq_stats::{
     Curve, EffectTable, Group, MeanCurve, Outcome, RobustConfig, RobustTable, StatsError, Summary,
     Threshold, divergence, rank_sum, thresholded,
@@ -376,7 +376,7 @@ pub fn analyse_partial(spec: &Spec, store: &Store) -> Result<(Outputs, Partial),
     }
     let dir = store.dir().join("partial");
     // The SVG backend does not create folders; the text outputs would.
-    std::fs::create_dir_all(&dir).map_err(|e| crate::store::io(&dir, e))?;
+    std::fs::create_dir_all(&dir).map_err(|e| feedfreq_bench_harness::store::io(&dir, e))?;
     Ok((analyse_runs(spec, runs, dir)?, info))
 }
 
@@ -847,8 +847,8 @@ nao2,40,100,0.5,-20.0,0.001,sig,false
             spec: "t".into(),
             spec_hash: "h".into(),
             version: "v".into(),
-            numerics: crate::NUMERICS_VERSION,
-            key: crate::grid::RunKey {
+            numerics: feedfreq_bench_harness::NUMERICS_VERSION,
+            key: feedfreq_bench_harness::grid::RunKey {
                 condition: "kuka2".into(),
                 schedule: "0.5".into(),
                 seed: 1,

@@ -1,0 +1,19 @@
+//! From stored runs to the paper's artefacts: the reporting half of feedfreq.
+//!
+//! `feedfreq-bench-harness` trains a spec's grid and stores one record per run; this crate
+//! reads those records back and computes and writes what the spec asks for.
+//! [`analysis::analyse`] dispatches on the spec's kind (curves and effect tables, schedules,
+//! relative complexity), computes with `feedfreq-stats` and writes the spec's outputs
+//! (Markdown, CSV, LaTeX, SVG; [`analysis::analyse_partial`] for a grid still running);
+//! [`paper`] holds the paper's published Table 3 as data and compares every effect table with
+//! it cell by cell; [`sets`] and [`conclusions`] read a grid across hyperparameter sets;
+//! [`plot`] draws the figures with plotters' SVG backend, which needs no system fonts.
+//!
+//! Invariant: reporting never trains and never changes a stored run; the same folder of runs
+//! gives byte-identical outputs (no clock, no thread count, no map iteration order in them).
+
+pub mod analysis;
+pub mod conclusions;
+pub mod paper;
+pub mod plot;
+pub mod sets;
