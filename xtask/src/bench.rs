@@ -189,6 +189,7 @@ fn timed_config(
         learn: true,
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
         teacher: feedfreq_teacher::Imperfection::default(),
+        actor_budget: feedfreq_cacla::ActorBudget::Unlimited,
     })
 }
 

@@ -5,8 +5,8 @@
 use crate::reproduce::Written;
 use anyhow::Result;
 use feedfreq_bench_harness::spec::Spec;
-use feedfreq_bench_harness::tuning::table2_space;
 use feedfreq_hpo::Distribution;
+use feedfreq_tuning::table2_space;
 use std::fmt::Write as _;
 use std::path::Path;
 

@@ -107,6 +107,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         learn: true,
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
         teacher: feedfreq_teacher::Imperfection::default(),
+        actor_budget: feedfreq_cacla::ActorBudget::Unlimited,
     };
     let mut steps = 0u64;
     let mut rows = Vec::new();

@@ -2,10 +2,10 @@
 
 use crate::paths;
 use anyhow::{Context, Result, bail};
-use feedfreq_bench_harness::tuning::{self, Method, SearchConfig};
 use feedfreq_cacla::{CriticGradient, Hyperparams};
 use feedfreq_hpo::FailedTrials;
 use feedfreq_kinematics::Condition;
+use feedfreq_tuning::{self as tuning, Method, SearchConfig};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]

@@ -5,7 +5,7 @@
 //! Data flow: [`spec::Spec::load`] checks a spec at a scale; [`grid::expand`] lists its runs
 //! (optionally one [`grid::Shard`]); [`runner::run_grid`] trains the pending ones on worker
 //! threads, longest first, and saves each through [`store::Store`] (atomic writes, spec hash,
-//! resume; [`runner::grid_status`]: what a grid would do, touching nothing). [`tuning`] runs the paper's hyperparameter search (Table 2) on the same learner.
+//! resume; [`runner::grid_status`]: what a grid would do, touching nothing). The paper's hyperparameter search (Table 2) is `feedfreq-tuning`; [`sets`] reads its trial logs.
 //!
 //! Invariants: a run's file depends only on the spec, its key and the build (never on the
 //! thread count or on other runs); a store never mixes results of two spec hashes; finished
@@ -18,7 +18,6 @@ pub mod runner;
 pub mod sets;
 pub mod spec;
 pub mod store;
-pub mod tuning;
 
 /// Software version written into every result (provenance only: it identifies no numbers).
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -10,7 +10,10 @@ use crate::archive::Archive;
 use crate::grid::{RunKey, Shard, expand};
 use crate::spec::{Spec, fingerprint};
 use crate::store::{RunRecord, Store, StoreError, Validated};
-use feedfreq_cacla::{EpochMetrics, Evaluation, Event, Hyperparams, Run, RunConfig, TrainError};
+use feedfreq_cacla::{
+    ACTOR_UPDATES_PER_STEP, ActorBudget, EpochMetrics, Evaluation, Event, Hyperparams, Run,
+    RunConfig, TrainError,
+};
 use feedfreq_kinematics::{Condition, Datasets, Split};
 use feedfreq_teacher::{Imperfection, Schedule, StepCount};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -81,6 +84,7 @@ pub fn run_config(spec: &Spec, key: &RunKey) -> RunConfig {
         learn: spec.kind != crate::spec::Kind::Complexity,
         steps_max_counts: spec.steps_max_counts,
         teacher: spec.teacher,
+        actor_budget: ActorBudget::PerStep(ACTOR_UPDATES_PER_STEP),
     }
 }
 
@@ -313,10 +317,6 @@ pub fn train_run(
     mut observer: impl FnMut(Event<'_>),
 ) -> Result<(Evaluation, Vec<EpochMetrics>), TrainError> {
     let mut run = Run::new(run_config(spec, key), data)?;
-    // The search's per-trial budget (see `tuning`): a run whose ⌈δ/√var⌉ explodes stops with an
-    // error naming it instead of running for days; healthy runs take 0.2–3 actor updates per
-    // step, far below it, so no finished result depends on it.
-    run.limit_actor_updates_per_step(crate::tuning::ACTOR_UPDATES_PER_STEP);
     let initial = run.evaluate(Split::Test)?;
     let mut epochs = Vec::with_capacity(spec.epochs as usize);
     for _ in 0..spec.epochs {

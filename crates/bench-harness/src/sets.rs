@@ -13,8 +13,8 @@
 //!
 //! The analysis across sets is `feedfreq_report::sets`.
 
-use crate::tuning::{hyperparams_of, read_log, table2_space};
 use feedfreq_cacla::{CriticGradient, Hyperparams};
+use feedfreq_tuning::{hyperparams_of, read_log, table2_space};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

@@ -28,5 +28,6 @@ pub use evaluation::Evaluator;
 pub use hyperparams::{CriticGradient, Hyperparams, NetworkSpec};
 pub use interaction::{Interaction, Step};
 pub use training::{
-    EpochMetrics, Evaluation, Event, Run, RunConfig, TrainError, WorkCounts, train,
+    ACTOR_UPDATES_PER_STEP, ActorBudget, EpochMetrics, Evaluation, Event, Run, RunConfig,
+    TrainError, WorkCounts, train,
 };

@@ -48,7 +48,28 @@ pub struct RunConfig {
     pub steps_max_counts: StepCount,
     /// How the teacher falls short of the paper's (default: it does not).
     pub teacher: Imperfection,
+    /// How many actor updates the whole run may take (see [`ActorBudget`]).
+    pub actor_budget: ActorBudget,
 }
+
+/// Actor updates a run may take before it stops with [`TrainError::ActorBudget`]. CACLA+Var
+/// takes ⌈δ/√var⌉ actor steps per update, which explodes when the running TD variance
+/// collapses (see [`crate::agent`]); a budget ends such a run at a deterministic point (a count,
+/// not a time) instead of letting it run for days.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ActorBudget {
+    /// No limit.
+    Unlimited,
+    /// `n` updates for every environment step the run could take (`epochs × N_train ×
+    /// Steps_max`).
+    PerStep(u64),
+}
+
+/// The budget of the paper's hyperparameter search and of every grid run: 10 actor updates per
+/// step a run could take. Measured on KUKA 2 DoF: working trials took 0.17–0.69 per step
+/// (healthy grid runs 0.2–3, so no finished result depends on it); the search trial that
+/// stalled asked for 6.5 million in one update at step 13,935 and now fails within a second.
+pub const ACTOR_UPDATES_PER_STEP: u64 = 10;
 
 /// Stream ids of the agent seed.
 pub mod streams {
@@ -204,6 +225,14 @@ impl<'d> Run<'d> {
         let mut critic_rng = stream(config.seed, streams::CRITIC);
         let agent = CaclaVar::new(&config.hyperparams, sd, ad, &mut actor_rng, &mut critic_rng)
             .map_err(|e| TrainError::Config(e.to_string()))?;
+        let actor_update_budget = match config.actor_budget {
+            ActorBudget::Unlimited => u64::MAX,
+            ActorBudget::PerStep(n) => {
+                let max_steps =
+                    u64::from(config.epochs) * (cond.n_train() * cond.steps_max()) as u64;
+                n.saturating_mul(max_steps)
+            }
+        };
         Ok(Run {
             noise: Gaussian::new(stream(config.seed, streams::NOISE)),
             evaluator: Evaluator::new(cond.clone()),
@@ -216,7 +245,7 @@ impl<'d> Run<'d> {
             consultations: 0,
             last_failure_rate: None,
             work: WorkCounts::default(),
-            actor_update_budget: u64::MAX,
+            actor_update_budget,
             state: vec![0.0; sd],
             next_state: vec![0.0; sd],
             action: vec![0.0; ad],
@@ -240,20 +269,11 @@ impl<'d> Run<'d> {
         }
     }
 
-    /// Caps the actor updates of the whole run at `budget`: the update that would exceed it is
-    /// not made and training stops with [`TrainError::ActorBudget`]. The hyperparameter search
-    /// uses this to end trials whose ⌈δ/√var⌉ explodes (see [`crate::agent`]); it is a count, not
-    /// a time, so the outcome is deterministic.
+    /// Caps the actor updates of the whole run at `budget` from now on, in place of its
+    /// config's [`ActorBudget`]: the update that would exceed it is not made and training stops
+    /// with [`TrainError::ActorBudget`].
     pub fn limit_actor_updates(&mut self, budget: u64) {
         self.actor_update_budget = budget;
-    }
-
-    /// [`Run::limit_actor_updates`] at `per_step` updates for every step the run could take
-    /// (`epochs × N_train × Steps_max`).
-    pub fn limit_actor_updates_per_step(&mut self, per_step: u64) {
-        let cond = &self.config.condition;
-        let max_steps = u64::from(self.config.epochs) * (cond.n_train() * cond.steps_max()) as u64;
-        self.limit_actor_updates(per_step.saturating_mul(max_steps));
     }
 
     fn learn_failed(&self, e: LearnError) -> TrainError {
@@ -449,6 +469,7 @@ mod tests {
             learn: true,
             steps_max_counts: StepCount::Executed,
             teacher: Imperfection::default(),
+            actor_budget: ActorBudget::Unlimited,
         }
     }
 
@@ -590,5 +611,40 @@ mod tests {
         let m = exact.train_epoch(&mut |_| {}).unwrap();
         let mut again = Run::new(config(0.0, 4, 1), &data).unwrap();
         assert_eq!(m, again.train_epoch(&mut |_| {}).unwrap());
+    }
+
+    #[test]
+    fn a_per_step_budget_counts_every_step_the_run_could_take() {
+        let data = Datasets::generate(&Condition::nao2(), 0);
+        let cond = Condition::nao2();
+        let possible = 3 * (cond.n_train() * cond.steps_max()) as u64;
+        let budget = |actor_budget| {
+            let run = Run::new(
+                RunConfig {
+                    actor_budget,
+                    ..config(0.0, 4, 3)
+                },
+                &data,
+            )
+            .unwrap();
+            run.actor_update_budget
+        };
+        assert_eq!(budget(ActorBudget::Unlimited), u64::MAX);
+        assert_eq!(budget(ActorBudget::PerStep(10)), 10 * possible);
+        assert_eq!(budget(ActorBudget::PerStep(u64::MAX)), u64::MAX);
+        // No budget at all: the first update does not fit.
+        let mut none = Run::new(
+            RunConfig {
+                actor_budget: ActorBudget::PerStep(0),
+                ..config(0.0, 4, 3)
+            },
+            &data,
+        )
+        .unwrap();
+        let err = none.train_epoch(&mut |_| {}).unwrap_err();
+        assert!(
+            matches!(err, TrainError::ActorBudget { budget: 0, .. }),
+            "{err}"
+        );
     }
 }

@@ -23,6 +23,7 @@ fn config(l: f64, seed: u64, epochs: u32) -> RunConfig {
         learn: true,
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
         teacher: feedfreq_teacher::Imperfection::default(),
+        actor_budget: feedfreq_cacla::ActorBudget::Unlimited,
     }
 }
 

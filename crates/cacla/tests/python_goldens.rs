@@ -76,6 +76,7 @@ fn trained_actor(data: &Datasets) -> (Checkpoint, feedfreq_cacla::Evaluation) {
         learn: true,
         steps_max_counts: StepCount::Executed,
         teacher: Imperfection::default(),
+        actor_budget: feedfreq_cacla::ActorBudget::Unlimited,
     };
     let mut run = Run::new(config, data).unwrap();
     for _ in 0..3 {

@@ -8,10 +8,10 @@
 
 use crate::paper::{Agreement, Comparison};
 use feedfreq_bench_harness::sets::{SetInfo, task_of};
-use feedfreq_bench_harness::tuning::paper_epochs;
 use feedfreq_kinematics::Condition;
 use feedfreq_stats::divergence::{DIVERGED_RISE, GroupDivergence, late_rise};
 use feedfreq_stats::{Correlation, Group, StatsError, spearman};
+use feedfreq_tuning::paper_epochs;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 

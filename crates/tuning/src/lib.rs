@@ -11,16 +11,17 @@
 //!
 //! Per-trial budget: CACLA+Var takes ⌈δ/√var⌉ actor steps per update, which explodes when a
 //! trial's running TD variance collapses (a KUKA 2 DoF trial ran for over ten CPU minutes
-//! without finishing one epoch). Each agent of a trial may take at most
-//! [`ACTOR_UPDATES_PER_STEP`] actor updates per environment step it could take
-//! (`epochs × N_train × Steps_max`); a trial that runs out, like one that diverges, fails: its
+//! without finishing one epoch). Each agent of a trial trains under
+//! [`ActorBudget::PerStep`] (the paper's searches: [`ACTOR_UPDATES_PER_STEP`] actor updates
+//! per environment step it could take, `epochs × N_train × Steps_max`); a trial that runs out,
+//! like one that diverges, fails: its
 //! objective is left empty and TPE drops it from its model (`FailedTrials::Dropped`, the
 //! default and what every committed search used) or, with `FailedTrials::Worst`, keeps it as an
 //! infinitely bad trial, which is what Hyperopt's `tpe.suggest` does with a trial that has no loss. The budget is a
 //! count, not a time, so the log stays deterministic.
 
-use crate::store::{StoreError, write_atomic};
-use feedfreq_cacla::{CriticGradient, Hyperparams, NetworkSpec, Run, RunConfig};
+pub use feedfreq_cacla::ACTOR_UPDATES_PER_STEP;
+use feedfreq_cacla::{ActorBudget, CriticGradient, Hyperparams, NetworkSpec, Run, RunConfig};
 use feedfreq_hpo::{
     Distribution, FailedTrials, Point, Space, TpeSettings, Trial, random_point, suggest,
 };
@@ -29,6 +30,35 @@ use feedfreq_nn::Activation;
 use feedfreq_teacher::Schedule;
 use rayon::prelude::*;
 use std::path::Path;
+
+/// A search that cannot go on: its trial log cannot be read or written, or no thread pool.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct SearchError {
+    /// The file (or `thread pool`).
+    pub path: String,
+    pub message: String,
+}
+
+impl SearchError {
+    fn at(path: &Path, e: impl std::fmt::Display) -> SearchError {
+        SearchError {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        }
+    }
+}
+
+/// Replaces the log at `path` by `text` through a temporary file and a rename, so a killed
+/// search leaves the last full round's log, never half of one.
+fn replace_log(path: &Path, text: &str) -> Result<(), SearchError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| SearchError::at(dir, e))?;
+    }
+    let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
+    std::fs::write(&tmp, text).map_err(|e| SearchError::at(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| SearchError::at(path, e))
+}
 
 /// Search method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -48,7 +78,8 @@ pub struct SearchConfig {
     pub batch: usize,
     pub jobs: usize,
     pub dataset_seed: u64,
-    /// Per-trial budget, [`ACTOR_UPDATES_PER_STEP`] in the paper's searches.
+    /// Per-trial budget in actor updates per possible step ([`ActorBudget::PerStep`]),
+    /// [`ACTOR_UPDATES_PER_STEP`] in the paper's searches.
     pub actor_updates_per_step: u64,
     /// The learner reading the search tunes for (not a searched dimension: a set belongs to the
     /// learner it was searched with).
@@ -57,11 +88,6 @@ pub struct SearchConfig {
     /// kept as the worst loss, as Hyperopt keeps it.
     pub failed_trials: FailedTrials,
 }
-
-/// Actor updates allowed per environment step of a trial's maximum length (see the module docs).
-/// Measured on KUKA 2 DoF: working trials took 0.17–0.69 per step; the trial that stalled asked
-/// for 6.5 million in one update at step 13,935 and now fails within a second.
-pub const ACTOR_UPDATES_PER_STEP: u64 = 10;
 
 /// The paper's epochs per trial: 10 for the 2 DoF conditions, 20 for the 4 and 7 DoF ones.
 pub fn paper_epochs(cond: &Condition) -> u32 {
@@ -216,9 +242,9 @@ fn objective(
         learn: true,
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
         teacher: feedfreq_teacher::Imperfection::default(),
+        actor_budget: ActorBudget::PerStep(cfg.actor_updates_per_step),
     };
     let mut run = Run::new(run_config, data).map_err(|e| e.to_string())?;
-    run.limit_actor_updates_per_step(cfg.actor_updates_per_step);
     let mut last = None;
     for _ in 0..cfg.epochs {
         last = Some(run.train_epoch(&mut |_| {}).map_err(|e| e.to_string())?);
@@ -306,24 +332,18 @@ pub fn search(
     cfg: &SearchConfig,
     log_path: &Path,
     on_round: &mut dyn FnMut(RoundReport),
-) -> Result<Vec<Trial>, StoreError> {
+) -> Result<Vec<Trial>, SearchError> {
     let space = table2_space();
     let mut trials = match std::fs::read_to_string(log_path) {
-        Ok(text) => {
-            read_log(&space, &text, &log_path.display().to_string()).map_err(|message| {
-                StoreError::Io {
-                    path: log_path.display().to_string(),
-                    message,
-                }
-            })?
-        }
+        Ok(text) => read_log(&space, &text, &log_path.display().to_string())
+            .map_err(|message| SearchError::at(log_path, message))?,
         Err(_) => Vec::new(),
     };
     let data = Datasets::generate(&cfg.condition, cfg.dataset_seed);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(cfg.jobs)
         .build()
-        .map_err(|e| StoreError::Io {
+        .map_err(|e| SearchError {
             path: "thread pool".into(),
             message: e.to_string(),
         })?;
@@ -376,7 +396,7 @@ pub fn search(
                 .map(|v| v.iter().sum::<f64>() / v.len() as f64);
             trials.push(Trial { point, loss });
         }
-        write_atomic(log_path, log_csv(&space, &trials).as_bytes())?;
+        replace_log(log_path, &log_csv(&space, &trials))?;
         on_round(RoundReport {
             done: trials.len(),
             failed: trials.iter().filter(|t| t.loss.is_none()).count(),
