@@ -28,8 +28,8 @@
 //! hyperparameter search passes what is left of its per-trial budget.
 
 use crate::hyperparams::{CriticGradient, Hyperparams};
-use crate::noise::Gaussian;
 use feedfreq_nn::{Adam, Mlp, NnError};
+use feedfreq_rng::Gaussian;
 use rand_core::Rng;
 
 /// What one learning update did.

@@ -15,7 +15,7 @@
 use crate::environment::{Reaching, Transition};
 use crate::training::streams;
 use feedfreq_kinematics::Condition;
-use feedfreq_kinematics::sampling::{SeedRng, stream};
+use feedfreq_rng::{SeedRng, stream};
 use feedfreq_teacher::{Feedback, Imperfection, Progress, Schedule, StepCount, Verdict};
 
 /// What one executed action came to.

@@ -19,7 +19,6 @@ pub mod environment;
 pub mod evaluation;
 pub mod hyperparams;
 pub mod interaction;
-pub mod noise;
 pub mod training;
 
 pub use agent::{CaclaVar, LearnError, NonFinite, Update};

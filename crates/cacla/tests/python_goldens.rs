@@ -7,9 +7,9 @@
 //! python_goldens` rewrites them.
 
 use feedfreq_cacla::{Hyperparams, Interaction, Run, RunConfig};
-use feedfreq_kinematics::sampling::{stream, unit_interval};
 use feedfreq_kinematics::{Condition, Datasets, Split};
 use feedfreq_nn::Checkpoint;
+use feedfreq_rng::{stream, unit};
 use feedfreq_teacher::{Imperfection, Schedule, StepCount};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -113,7 +113,7 @@ fn trajectory(checkpoint: &Checkpoint, data: &Datasets) -> TrajectoryGolden {
         let action: Vec<f32> = actor
             .forward(&obs)
             .iter()
-            .map(|&m| (m + 0.6 * (unit_interval(&mut jitter) as f32 - 0.5)).clamp(-1.0, 1.0))
+            .map(|&m| (m + 0.6 * (unit(&mut jitter) as f32 - 0.5)).clamp(-1.0, 1.0))
             .collect();
         let s = it.step(&action);
         it.state(&mut obs);

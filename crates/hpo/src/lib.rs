@@ -12,7 +12,6 @@
 //! in; every proposal lies in the space (bounds, quantisation steps, conditions).
 
 pub mod parzen;
-pub mod random;
 pub mod space;
 pub mod tpe;
 

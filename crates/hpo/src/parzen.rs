@@ -1,8 +1,8 @@
 //! Hyperopt's adaptive Parzen estimators (Bergstra et al. 2011, 2013; `hyperopt/tpe.py`):
 //! truncated Gaussian mixtures for continuous parameters, smoothed counts for choices.
 
-use crate::random::{normal, unit};
-use rand_chacha::ChaCha8Rng;
+use feedfreq_rng::SeedRng;
+use feedfreq_rng::{normal, unit};
 use statrs::function::erf::erfc;
 
 /// Hyperopt's `linear_forgetting_weights`: the oldest `n − lf` observations get weights ramping
@@ -121,7 +121,7 @@ impl Mixture {
     }
 
     /// One draw (component by weight, then a normal draw, rejected outside the bounds).
-    pub fn sample(&self, rng: &mut ChaCha8Rng) -> f64 {
+    pub fn sample(&self, rng: &mut SeedRng) -> f64 {
         loop {
             let u = unit(rng);
             let mut acc = 0.0;

@@ -11,9 +11,9 @@
 //! conditional parameters use only the trials in which they were active.
 
 use crate::parzen::{Mixture, adaptive_parzen_normal, categorical_posterior};
-use crate::random::unit;
 use crate::space::{Distribution, Point, Space};
-use rand_chacha::ChaCha8Rng;
+use feedfreq_rng::SeedRng;
+use feedfreq_rng::unit;
 
 /// What TPE does with a trial that produced no loss (it failed, e.g. diverged).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -61,7 +61,7 @@ pub struct Trial {
 }
 
 /// A draw from the prior.
-pub fn random_point(space: &Space, rng: &mut ChaCha8Rng) -> Point {
+pub fn random_point(space: &Space, rng: &mut SeedRng) -> Point {
     let mut point: Point = space
         .params
         .iter()
@@ -71,7 +71,7 @@ pub fn random_point(space: &Space, rng: &mut ChaCha8Rng) -> Point {
     point
 }
 
-fn sample_prior(dist: &Distribution, rng: &mut ChaCha8Rng) -> f64 {
+fn sample_prior(dist: &Distribution, rng: &mut SeedRng) -> f64 {
     match *dist {
         Distribution::Uniform { low, high } => low + (high - low) * unit(rng),
         Distribution::LogUniform { low, high } => (low.ln() + (high.ln() - low.ln()) * unit(rng))
@@ -89,7 +89,7 @@ pub fn suggest(
     space: &Space,
     history: &[Trial],
     settings: &TpeSettings,
-    rng: &mut ChaCha8Rng,
+    rng: &mut SeedRng,
 ) -> Point {
     let ok: Vec<(usize, f64)> = history
         .iter()
@@ -138,7 +138,7 @@ fn propose(
     below: &[f64],
     above: &[f64],
     s: &TpeSettings,
-    rng: &mut ChaCha8Rng,
+    rng: &mut SeedRng,
 ) -> f64 {
     let lf = s.linear_forgetting;
     match *dist {
@@ -215,7 +215,7 @@ fn propose(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::random::stream;
+    use feedfreq_rng::stream;
 
     fn toy_space() -> Space {
         let mut s = Space::default();

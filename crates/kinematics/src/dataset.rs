@@ -7,7 +7,8 @@
 //! N_train / 5. The three splits come from independent streams of one seed.
 
 use crate::condition::Condition;
-use crate::sampling::{JointSampler, stream};
+use crate::sampling::JointSampler;
+use feedfreq_rng::stream;
 
 /// Which of the three sets; also the generator stream it is drawn from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -51,7 +52,7 @@ impl Dataset {
         Self::generate_n(cond, split.size(cond), stream(seed, split.stream_id()))
     }
 
-    fn generate_n(cond: &Condition, n: usize, rng: crate::sampling::SeedRng) -> Dataset {
+    fn generate_n(cond: &Condition, n: usize, rng: feedfreq_rng::SeedRng) -> Dataset {
         let (dof, task_dim) = (cond.dof(), cond.task_dim());
         let mut sampler = JointSampler::new(rng);
         let mut set = Dataset {

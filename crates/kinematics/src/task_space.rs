@@ -3,7 +3,8 @@
 //! Table 1).
 
 use crate::condition::Condition;
-use crate::sampling::{JointSampler, stream};
+use crate::sampling::JointSampler;
+use feedfreq_rng::stream;
 use glam::DVec3;
 
 /// The coordinates a condition's goals are expressed in.

@@ -355,8 +355,7 @@ impl Mlp {
 
 /// Uniform in [-bound, bound) from 24 random bits (the f32 mantissa).
 fn symmetric_uniform<R: Rng + ?Sized>(rng: &mut R, bound: f32) -> f32 {
-    let unit = (rng.next_u32() >> 8) as f32 * (1.0 / (1u32 << 24) as f32);
-    (2.0 * unit - 1.0) * bound
+    (2.0 * feedfreq_rng::unit_f32(rng) - 1.0) * bound
 }
 
 #[cfg(test)]

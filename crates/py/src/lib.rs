@@ -13,9 +13,9 @@ use feedfreq_bench_harness::store::RunRecord;
 use feedfreq_cacla::training::streams;
 use feedfreq_cacla::{Evaluator, Interaction};
 use feedfreq_kinematics::condition::BASE_NAMES;
-use feedfreq_kinematics::sampling::{SeedRng, stream, unit_interval};
 use feedfreq_kinematics::{Condition, Dataset, Datasets, Split};
 use feedfreq_nn::{Checkpoint, Mlp};
+use feedfreq_rng::{SeedRng, stream, unit};
 use feedfreq_stats as stats;
 use feedfreq_teacher::{Imperfection, Progress, Schedule, StepCount};
 use numpy::{
@@ -210,7 +210,7 @@ impl Task {
             if self.order == GoalOrder::Shuffled {
                 // Fisher–Yates from 53-bit unit draws.
                 for i in (1..n).rev() {
-                    let j = (unit_interval(&mut self.order_rng) * (i + 1) as f64) as usize;
+                    let j = (unit(&mut self.order_rng) * (i + 1) as f64) as usize;
                     self.permutation.swap(i, j.min(i));
                 }
             }

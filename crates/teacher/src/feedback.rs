@@ -4,13 +4,8 @@
 use crate::ask_likelihood::{AskLikelihood, Progress, Schedule};
 use crate::imperfection::Imperfection;
 use crate::teacher::{MistakeCorrecting, Teacher, Verdict};
+use feedfreq_rng::unit;
 use rand_core::Rng;
-
-/// Uniform on [0, 1) from 53 random bits.
-#[inline]
-fn unit(rng: &mut impl Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
 
 /// Consultations and reported mistakes, counted per epoch by the caller.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

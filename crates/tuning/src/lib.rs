@@ -358,7 +358,7 @@ pub fn search(
         let count = cfg.batch.min(cfg.trials - start);
         let points: Vec<Point> = (start..start + count)
             .map(|i| {
-                let mut rng = feedfreq_hpo::random::stream(cfg.seed, i as u64);
+                let mut rng = feedfreq_rng::stream(cfg.seed, i as u64);
                 match cfg.method {
                     Method::Tpe => suggest(&space, &trials, &settings, &mut rng),
                     Method::Random => random_point(&space, &mut rng),
@@ -422,7 +422,7 @@ mod tests {
     #[test]
     fn space_points_make_valid_hyperparameters() {
         let space = table2_space();
-        let mut rng = feedfreq_hpo::random::stream(3, 0);
+        let mut rng = feedfreq_rng::stream(3, 0);
         for _ in 0..500 {
             let p = random_point(&space, &mut rng);
             assert!(space.contains(&p));
@@ -547,7 +547,7 @@ mod tests {
     #[test]
     fn logs_round_trip_exactly() {
         let space = table2_space();
-        let mut rng = feedfreq_hpo::random::stream(4, 0);
+        let mut rng = feedfreq_rng::stream(4, 0);
         let trials: Vec<Trial> = (0..5)
             .map(|i| Trial {
                 point: random_point(&space, &mut rng),
