@@ -6,14 +6,14 @@ use crate::reproduce::Written;
 use anyhow::Result;
 use feedfreq_bench_harness::spec::Spec;
 use feedfreq_kinematics::Condition;
-use feedfreq_kinematics::boundary::{self, Derived, MeasureSettings, PaperRow};
+use feedfreq_kinematics::boundary::{self, Derived, MeasureSettings, Table1Column};
 use std::fmt::Write as _;
 use std::path::Path;
 
 struct Row {
     cond: Condition,
     derived: Derived,
-    paper: Option<&'static PaperRow>,
+    paper: Option<&'static Table1Column>,
 }
 
 pub fn run(spec: &Spec, out_dir: &Path, written: &mut Written) -> Result<()> {
@@ -60,8 +60,8 @@ pub fn run(spec: &Spec, out_dir: &Path, written: &mut Written) -> Result<()> {
 
 /// A paper value, or `missing` for a condition the paper does not have.
 fn paper<T: std::fmt::Display>(
-    row: Option<&PaperRow>,
-    field: impl Fn(&PaperRow) -> T,
+    row: Option<&Table1Column>,
+    field: impl Fn(&Table1Column) -> T,
     missing: &str,
 ) -> String {
     row.map_or_else(|| missing.to_owned(), |r| field(r).to_string())

@@ -45,7 +45,7 @@ impl Kind {
 /// A file format a spec may ask for; `outputs` defaults to all of them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum Output {
+pub enum Format {
     /// Tables as `.md` (also printed).
     Markdown,
     /// Tables and mean curves as `.csv`.
@@ -56,21 +56,21 @@ pub enum Output {
     Svg,
 }
 
-impl Output {
-    pub const ALL: [Output; 4] = [Output::Markdown, Output::Csv, Output::Latex, Output::Svg];
+impl Format {
+    pub const ALL: [Format; 4] = [Format::Markdown, Format::Csv, Format::Latex, Format::Svg];
 
     /// Whether `outputs` selects `path`'s format (files of no listed format always are).
-    pub fn selects(outputs: &[Output], path: &Path) -> bool {
-        Output::of_path(path).is_none_or(|o| outputs.contains(&o))
+    pub fn selects(outputs: &[Format], path: &Path) -> bool {
+        Format::of_path(path).is_none_or(|o| outputs.contains(&o))
     }
 
     /// The format of a file, by its extension.
-    pub fn of_path(path: &Path) -> Option<Output> {
+    pub fn of_path(path: &Path) -> Option<Format> {
         match path.extension()?.to_str()? {
-            "md" => Some(Output::Markdown),
-            "csv" => Some(Output::Csv),
-            "tex" => Some(Output::Latex),
-            "svg" => Some(Output::Svg),
+            "md" => Some(Format::Markdown),
+            "csv" => Some(Format::Csv),
+            "tex" => Some(Format::Latex),
+            "svg" => Some(Format::Svg),
             _ => None,
         }
     }
@@ -103,8 +103,8 @@ pub fn axis_note(axis: StepCount) -> Option<String> {
     })
 }
 
-fn all_outputs() -> Vec<Output> {
-    Output::ALL.to_vec()
+fn all_outputs() -> Vec<Format> {
+    Format::ALL.to_vec()
 }
 
 /// A named piecewise schedule: `pieces = [[1, 0.0], [14, 0.5], [18, 0.99]]`.
@@ -160,7 +160,7 @@ pub struct SpecFile {
     pub thresholds: BTreeMap<String, Vec<f64>>,
     /// Formats to write (`markdown`, `csv`, `latex`, `svg`); all by default.
     #[serde(default = "all_outputs")]
-    pub outputs: Vec<Output>,
+    pub outputs: Vec<Format>,
     /// What the step axis counts (`executed`, `kept`, `undo-as-step`; see [`axis_title`]).
     #[serde(default)]
     pub step_axis: StepCount,
@@ -227,7 +227,7 @@ pub struct Spec {
     pub sets: BTreeMap<String, SetInfo>,
     /// Formats to write; not part of the hash (results do not depend on it).
     #[serde(skip)]
-    pub outputs: Vec<Output>,
+    pub outputs: Vec<Format>,
     /// Analysis only, like `outputs`: not part of the hash.
     #[serde(skip)]
     pub step_axis: StepCount,
@@ -569,7 +569,7 @@ impl SpecFile {
         Ok(())
     }
 
-    fn checked_outputs(&self, file: &str) -> Result<Vec<Output>, SpecError> {
+    fn checked_outputs(&self, file: &str) -> Result<Vec<Format>, SpecError> {
         if self.outputs.is_empty() {
             return Err(SpecError {
                 file: file.into(),
@@ -597,7 +597,7 @@ pub fn default_hyperparams_path(root: &Path, condition: &str) -> PathBuf {
 impl Spec {
     /// Whether the spec's `outputs` ask for files of `path`'s format.
     pub fn wants(&self, path: &Path) -> bool {
-        Output::selects(&self.outputs, path)
+        Format::selects(&self.outputs, path)
     }
 
     /// FNV-1a 64 of the resolved spec's canonical JSON (hyperparameter values included) and the
@@ -710,7 +710,7 @@ mod tests {
     #[test]
     fn outputs_default_to_all_and_are_checked() {
         let all = load(GOOD, Scale::Paper).unwrap();
-        assert_eq!(all.outputs, Output::ALL);
+        assert_eq!(all.outputs, Format::ALL);
         let some = load(
             &GOOD.replace(
                 "epochs = 3",
@@ -719,7 +719,7 @@ mod tests {
             Scale::Paper,
         )
         .unwrap();
-        assert_eq!(some.outputs, [Output::Csv, Output::Svg]);
+        assert_eq!(some.outputs, [Format::Csv, Format::Svg]);
         assert!(some.wants(Path::new("a/b.svg")) && !some.wants(Path::new("b.tex")));
         assert!(some.wants(Path::new("manifest.json")));
         // Outputs do not change which results a spec stands for.

@@ -8,7 +8,7 @@
 //!   see `docs/KINEMATICS.md`).
 //! * `N_train = 10 × G_min`, rounded to two significant digits.
 //!
-//! The experiments run with the paper's Steps_max and N_train ([`PaperRow`]); the derived values
+//! The experiments run with the paper's Steps_max and N_train ([`Table1Column`]); the derived values
 //! are reported beside them with the reason for each difference ([`Derived::remarks`]).
 
 use crate::condition::{Condition, MAX_DISPLACEMENT};
@@ -17,7 +17,7 @@ use std::f64::consts::PI;
 
 /// One column of the paper's Table 1.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PaperRow {
+pub struct Table1Column {
     pub condition: &'static str,
     /// Goal zone radius in millimetres.
     pub gzr_mm: f64,
@@ -28,8 +28,8 @@ pub struct PaperRow {
 }
 
 /// Table 1 of the paper, in its column order.
-pub const PAPER_TABLE1: [PaperRow; 5] = [
-    PaperRow {
+pub const PAPER_TABLE1: [Table1Column; 5] = [
+    Table1Column {
         condition: "nao2",
         gzr_mm: 17.5,
         steps_min: 6,
@@ -37,7 +37,7 @@ pub const PAPER_TABLE1: [PaperRow; 5] = [
         g_min: 22,
         n_train: 220,
     },
-    PaperRow {
+    Table1Column {
         condition: "nao4",
         gzr_mm: 17.5,
         steps_min: 13,
@@ -45,7 +45,7 @@ pub const PAPER_TABLE1: [PaperRow; 5] = [
         g_min: 224,
         n_train: 2200,
     },
-    PaperRow {
+    Table1Column {
         condition: "kuka2",
         gzr_mm: 150.0,
         steps_min: 19,
@@ -53,7 +53,7 @@ pub const PAPER_TABLE1: [PaperRow; 5] = [
         g_min: 38,
         n_train: 380,
     },
-    PaperRow {
+    Table1Column {
         condition: "kuka4",
         gzr_mm: 150.0,
         steps_min: 19,
@@ -61,7 +61,7 @@ pub const PAPER_TABLE1: [PaperRow; 5] = [
         g_min: 261,
         n_train: 2600,
     },
-    PaperRow {
+    Table1Column {
         condition: "kuka7",
         gzr_mm: 150.0,
         steps_min: 19,
@@ -72,7 +72,7 @@ pub const PAPER_TABLE1: [PaperRow; 5] = [
 ];
 
 /// The paper's Table 1 column for a condition name, if it is one of the five.
-pub fn paper_row(condition: &str) -> Option<&'static PaperRow> {
+pub fn paper_row(condition: &str) -> Option<&'static Table1Column> {
     PAPER_TABLE1.iter().find(|r| r.condition == condition)
 }
 
@@ -171,7 +171,7 @@ pub fn derive(cond: &Condition, settings: MeasureSettings) -> Derived {
 
 impl Derived {
     /// Why each derived value differs from the paper's, one sentence per difference.
-    pub fn remarks(&self, cond: &Condition, paper: &PaperRow) -> Vec<String> {
+    pub fn remarks(&self, cond: &Condition, paper: &Table1Column) -> Vec<String> {
         let mut out = Vec::new();
         if self.steps_min != paper.steps_min {
             let rounded = self.steps_min_exact.round() as u32;

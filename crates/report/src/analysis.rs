@@ -10,7 +10,7 @@ use crate::plot::{self, CurveSeries, ThresholdSeries};
 use feedfreq_bench_harness::export;
 use feedfreq_bench_harness::grid::{RunKey, expand};
 use feedfreq_bench_harness::runner::run_hash;
-use feedfreq_bench_harness::spec::{Kind, Output, Spec, axis_note, axis_title};
+use feedfreq_bench_harness::spec::{Format, Kind, Spec, axis_note, axis_title};
 use feedfreq_bench_harness::store::{RunRecord, Store, StoreError, write_atomic};
 use feedfreq_stats::{
     Curve, EffectTable, Group, MeanCurve, Outcome, RobustConfig, RobustTable, StatsError, Summary,
@@ -41,7 +41,7 @@ pub enum AnalysisError {
     #[error("kind {0} trains nothing, so there are no runs to analyse")]
     NoRuns(String),
     #[error("a partial analysis {0}")]
-    Partial(String),
+    PartialRefused(String),
 }
 
 /// One condition's runs, grouped by schedule in spec order.
@@ -123,7 +123,7 @@ fn sets_outputs(
     effects: &EffectTable,
     set_groups: &[(String, Vec<feedfreq_stats::Group>)],
     late: &[(String, Vec<feedfreq_stats::divergence::GroupDivergence>)],
-    comparison: Option<&crate::paper::Comparison>,
+    comparison: Option<&crate::paper::PaperComparison>,
     dir: &Path,
     out: &mut Outputs,
 ) -> Result<(), AnalysisError> {
@@ -157,7 +157,7 @@ fn sets_outputs(
         )?;
     }
     if let (Some(cmp), Some(_)) = (comparison, highest) {
-        let only_sets = crate::paper::Comparison {
+        let only_sets = crate::paper::PaperComparison {
             rows: cmp
                 .rows
                 .iter()
@@ -249,14 +249,14 @@ pub struct Outputs {
     /// The effect table, for kinds that have one.
     pub table: Option<EffectTable>,
     /// The effect table against the paper's Table 3, when they share rows.
-    pub comparison: Option<crate::paper::Comparison>,
+    pub comparison: Option<crate::paper::PaperComparison>,
     /// The spec's `outputs`: files of other formats are not written.
-    wanted: Vec<Output>,
+    wanted: Vec<Format>,
 }
 
 impl Outputs {
     fn wants(&self, path: &Path) -> bool {
-        Output::selects(&self.wanted, path)
+        Format::selects(&self.wanted, path)
     }
 
     fn write(&mut self, path: PathBuf, text: &str) -> Result<(), AnalysisError> {
@@ -308,7 +308,7 @@ pub const PARTIAL_MIN_SEEDS: usize = 2;
 /// must be among them. Effect-table and curves specs only.
 pub fn analyse_partial(spec: &Spec, store: &Store) -> Result<(Outputs, Partial), AnalysisError> {
     if !matches!(spec.kind, Kind::EffectTable | Kind::Curves) {
-        return Err(AnalysisError::Partial(format!(
+        return Err(AnalysisError::PartialRefused(format!(
             "is for effect-table and curves specs; {} is {:?}",
             spec.name, spec.kind
         )));
@@ -347,7 +347,7 @@ pub fn analyse_partial(spec: &Spec, store: &Store) -> Result<(Outputs, Partial),
         .filter(|l| !kept.contains(&l.as_str()))
         .collect();
     if kept.first().copied() != spec.schedules.first().map(|s| s.label.as_str()) {
-        return Err(AnalysisError::Partial(format!(
+        return Err(AnalysisError::PartialRefused(format!(
             "needs at least {PARTIAL_MIN_SEEDS} finished runs of the baseline L = {} in every \
              condition of {}",
             spec.schedules[0].label,

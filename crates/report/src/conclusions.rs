@@ -30,7 +30,7 @@
 //! complexity is 0.78–0.95) is not among them: it needs each set's complexity curve, which a
 //! learning spec does not measure.
 
-use crate::paper::{L_COLUMNS, Level, PaperRow, TABLE3};
+use crate::paper::{L_COLUMNS, Level, TABLE3, Table3Row};
 use feedfreq_stats::effect_table::{Cell, Row};
 use feedfreq_stats::threshold::Threshold;
 use std::fmt::Write as _;
@@ -208,7 +208,7 @@ fn divergence_after_horizon(e: &Evidence) -> Option<bool> {
 /// The paper's Table 3 rows of `condition` as our effect-table rows: a printed cell is
 /// significant at its marker's level (p taken as just below it), "-" is not significant.
 pub fn paper_evidence(condition: &str) -> Evidence {
-    let as_row = |r: &PaperRow| Row {
+    let as_row = |r: &Table3Row| Row {
         condition: r.condition.into(),
         threshold: match r.threshold_pct {
             Some(pct) => Threshold::Rate(pct / 100.0),

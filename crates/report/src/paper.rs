@@ -31,7 +31,7 @@ pub struct PaperCell {
 /// One row of Table 3: `threshold_pct` is `None` for the "best" row; `cells[i]` is for
 /// [`L_COLUMNS`]`[i]`, `None` where the paper prints "-" (not significant).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PaperRow {
+pub struct Table3Row {
     pub condition: &'static str,
     pub threshold_pct: Option<f64>,
     pub cells: [Option<PaperCell>; 10],
@@ -59,8 +59,8 @@ const fn row(
     condition: &'static str,
     threshold_pct: Option<f64>,
     cells: [Option<PaperCell>; 10],
-) -> PaperRow {
-    PaperRow {
+) -> Table3Row {
+    Table3Row {
         condition,
         threshold_pct,
         cells,
@@ -71,7 +71,7 @@ const fn row(
 // −3.14 is a published effect size, not an approximation of π.
 #[allow(clippy::approx_constant)]
 #[rustfmt::skip]
-pub const TABLE3: [PaperRow; 28] = [
+pub const TABLE3: [Table3Row; 28] = [
     row("nao2", Some(10.0), [h(-16.55), h(-18.45), h(-24.18), h(-17.73), h(-21.43), h(-22.86), h(-19.98), h(-20.25), h(-19.98), h(-19.86)]),
     row("nao2", Some(5.0), [N, s(-6.34), h(-9.7), h(-9.14), h(-9.86), h(-9.39), h(-8.95), h(-8.64), h(-8.3), s(-6.16)]),
     row("nao2", Some(2.0), [N, N, s(-4.39), s(-3.43), s(-3.7), N, s(-3.2), N, N, N]),
@@ -104,7 +104,7 @@ pub const TABLE3: [PaperRow; 28] = [
 
 /// The published row for `condition` at `threshold`, if the paper has one; a variant of a paper
 /// condition (`nao4-alt`, `nao4-wrist`) is compared with the row of the condition it models.
-pub fn paper_row(condition: &str, threshold: Threshold) -> Option<&'static PaperRow> {
+pub fn paper_row(condition: &str, threshold: Threshold) -> Option<&'static Table3Row> {
     let condition = feedfreq_kinematics::paper_condition(condition)?;
     TABLE3.iter().find(|r| {
         r.condition == condition
@@ -188,12 +188,12 @@ pub struct ComparedRow {
 
 /// Our effect table against Table 3, on the rows and columns both have.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Comparison {
+pub struct PaperComparison {
     pub rows: Vec<ComparedRow>,
 }
 
 /// Compares `table` with Table 3; `None` when they share no row and column (another study).
-pub fn compare(table: &EffectTable) -> Option<Comparison> {
+pub fn compare(table: &EffectTable) -> Option<PaperComparison> {
     let mut rows = Vec::new();
     for ours in &table.rows {
         let Some(paper) = paper_row(&ours.condition, ours.threshold) else {
@@ -222,7 +222,7 @@ pub fn compare(table: &EffectTable) -> Option<Comparison> {
             });
         }
     }
-    (!rows.is_empty()).then_some(Comparison { rows })
+    (!rows.is_empty()).then_some(PaperComparison { rows })
 }
 
 /// Our cell as the comparison prints it: the effect with its marker, `-` when not significant.
@@ -248,7 +248,7 @@ pub(crate) fn paper_text(c: Option<PaperCell>) -> String {
     }
 }
 
-impl Comparison {
+impl PaperComparison {
     /// Cells per condition (in table order) and agreement.
     pub fn counts(&self) -> Vec<(String, [usize; 6])> {
         let mut out: Vec<(String, [usize; 6])> = Vec::new();
@@ -268,7 +268,7 @@ impl Comparison {
         out
     }
 
-    /// A summary table of [`Comparison::counts`] and the cells side by side (ours / paper).
+    /// A summary table of [`PaperComparison::counts`] and the cells side by side (ours / paper).
     pub fn to_markdown(&self) -> String {
         let mut s = String::from(
             "Against Table 3 of Harnack et al. (2022), cell by cell, where the paper has the \

@@ -4,7 +4,7 @@
 //! detrimental points in red; the comparison with the paper's Table 3 as a grid of cells
 //! coloured by agreement. The SVG backend needs no system fonts.
 
-use crate::paper::{Agreement, Comparison, ours_text, paper_text};
+use crate::paper::{Agreement, PaperComparison, ours_text, paper_text};
 use feedfreq_stats::MeanCurve;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -431,7 +431,7 @@ fn agreement_colour(a: Agreement) -> RGBColor {
 /// The comparison with the paper's Table 3 as a grid: one row per condition and threshold, one
 /// column per L, each cell coloured by its [`Agreement`] and holding our effect (top) and the
 /// paper's (bottom), as in `<spec>-vs-paper.md`.
-pub fn agreement(path: &Path, title: &str, comparison: &Comparison) -> PlotResult {
+pub fn agreement(path: &Path, title: &str, comparison: &PaperComparison) -> PlotResult {
     const LABEL_W: i32 = 130;
     const CELL_W: i32 = 92;
     const CELL_H: i32 = 38;
@@ -554,7 +554,7 @@ mod tests {
                 paper,
             }
         };
-        let comparison = Comparison {
+        let comparison = PaperComparison {
             rows: vec![
                 ComparedRow {
                     condition: "nao2".into(),

@@ -6,7 +6,7 @@
 //! ([`feedfreq_stats::spearman`]); [`cell_agreement`] counts, per paper cell, the sets that
 //! agree with it.
 
-use crate::paper::{Agreement, Comparison};
+use crate::paper::{Agreement, PaperComparison};
 use feedfreq_bench_harness::sets::{SetInfo, task_of};
 use feedfreq_kinematics::Condition;
 use feedfreq_stats::divergence::{DIVERGED_RISE, GroupDivergence, late_rise};
@@ -77,7 +77,7 @@ impl SetsTable {
         info: &SetInfo,
         groups: &[Group],
         late: &[GroupDivergence],
-        comparison: Option<&Comparison>,
+        comparison: Option<&PaperComparison>,
     ) -> Result<(), StatsError> {
         let (Some(base), Some(base_late)) = (groups.first(), late.first()) else {
             return Err(StatsError::Shape(format!("set {label}: no groups")));
@@ -328,7 +328,7 @@ impl SetsTable {
 /// For each of the paper's cells (condition, threshold, L), the share of sets under which our
 /// cell agrees with it (same sign and both significant, or neither significant), and how many
 /// sets give the opposite sign; rows in the comparison's order.
-pub fn cell_agreement(comparison: &Comparison) -> Vec<CellAcrossSets> {
+pub fn cell_agreement(comparison: &PaperComparison) -> Vec<CellAcrossSets> {
     let mut map: BTreeMap<(String, String, String), CellAcrossSets> = BTreeMap::new();
     let mut order = Vec::new();
     for row in &comparison.rows {
