@@ -4,7 +4,7 @@
 //! * backward `dx = Wᵀ dy`
 //! * gradient `dW += dy xᵀ`, `db += dy`
 //!
-//! Two implementations with identical contracts: [`Kernel::Faer`] calls
+//! Two implementations with identical contracts: `Kernel::Faer` (cargo feature `faer`) calls
 //! `faer::linalg::matmul::matmul` (sequential), [`Kernel::Columns`] is a plain loop over
 //! contiguous columns, compiled for SSE2, AVX2 and AVX-512 and chosen at run time
 //! ([`crate::simd`]); its versions give bit-identical results, so a run is reproducible on any
@@ -13,14 +13,17 @@
 //! preallocated by the caller; nothing here allocates.
 
 use crate::simd::multiversion;
+#[cfg(feature = "faer")]
 use faer::linalg::matmul::matmul;
+#[cfg(feature = "faer")]
 use faer::{Accum, ColMut, ColRef, MatMut, MatRef, Par};
 use serde::{Deserialize, Serialize};
 
 /// Which implementation of the layer products a network uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Kernel {
-    /// faer's matmul, `Par::Seq`.
+    /// faer's matmul, `Par::Seq` (cargo feature `faer`).
+    #[cfg(feature = "faer")]
     Faer,
     /// Runtime-dispatched column loops (the default).
     #[default]
@@ -38,6 +41,7 @@ pub fn forward(kernel: Kernel, w: &[f32], b: &[f32], x: &[f32], y: &mut [f32]) {
     debug_assert_eq!(w.len(), n_out * n_in);
     y.copy_from_slice(b);
     match kernel {
+        #[cfg(feature = "faer")]
         Kernel::Faer => matmul(
             ColMut::from_slice_mut(y),
             Accum::Add,
@@ -108,6 +112,7 @@ pub fn backward(kernel: Kernel, w: &[f32], dy: &[f32], dx: &mut [f32]) {
     let (n_out, n_in) = (dy.len(), dx.len());
     debug_assert_eq!(w.len(), n_out * n_in);
     match kernel {
+        #[cfg(feature = "faer")]
         Kernel::Faer => matmul(
             ColMut::from_slice_mut(dx),
             Accum::Replace,
@@ -138,6 +143,7 @@ pub fn accumulate_gradient(kernel: Kernel, dw: &mut [f32], db: &mut [f32], dy: &
         *g += d;
     }
     match kernel {
+        #[cfg(feature = "faer")]
         Kernel::Faer => matmul(
             MatMut::from_column_major_slice_mut(dw, n_out, n_in),
             Accum::Add,
@@ -201,7 +207,9 @@ fn dot(a: &[f32], b: &[f32]) -> f32 {
     acc.iter().sum::<f32>() + tail
 }
 
-#[cfg(test)]
+// The one test here compares the two kernels; the column kernels' SIMD versions are compared in
+// `crate::simd`, and the whole network against finite differences in `crate::mlp`.
+#[cfg(all(test, feature = "faer"))]
 mod tests {
     use super::*;
 

@@ -8,12 +8,14 @@
 //! * Initialisation identical in distribution to `nn.Linear`'s default.
 //! * After construction, [`Mlp::forward`], [`Mlp::backward_mse`], [`Adam::step`] and
 //!   [`Mlp::zero_grad`] allocate nothing: all workspace is owned by the network.
-//! * Sequential: nothing here spawns threads (faer is called with `Par::Seq`).
+//! * Sequential: nothing here spawns threads (the optional faer kernel runs with `Par::Seq`).
 //! * Deterministic: the same seed and inputs give bit-identical parameters on one build.
 //!
 //! Why hand-written: no crate of the ecosystem offers a batch-size-1 MLP with PyTorch's exact
-//! initialisation and Adam and without per-call allocation; the products themselves use faer
-//! views and, where faster at these sizes, plain column loops ([`kernel`]).
+//! initialisation and Adam and without per-call allocation. The layer products are plain column
+//! loops compiled for SSE2, AVX2 and AVX-512 with identical bits ([`kernel`], [`simd`]); faer's
+//! matmul was the first kernel and stays as the alternative behind the cargo feature `faer` (it
+//! loses at these sizes to its per-call overhead, `docs/PERFORMANCE.md`).
 //!
 //! ```
 //! use feedfreq_nn::{Activation, Adam, Mlp, MlpShape};

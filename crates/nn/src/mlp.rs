@@ -1,14 +1,14 @@
 //! The multilayer perceptron: dense layers, one hidden activation, linear output, f32.
 //!
 //! All parameters live in one contiguous buffer, `[W₀, b₀, W₁, b₁, …]`, each `Wₗ` column-major
-//! (n_out × n_in) and exposed as a faer [`MatRef`]; gradients mirror that buffer. One buffer means
+//! (n_out × n_in) (with the `faer` feature also viewable as a faer matrix); gradients mirror
+//! that buffer. One buffer means
 //! the optimiser runs over a single slice and a checkpoint is a single vector. The forward pass
 //! keeps every layer's pre-activation and output in preallocated workspace, which the backward
 //! pass of the same sample reads; after [`Mlp::new`] nothing allocates.
 
 use crate::activation::{self, Activation};
 use crate::kernel::{self, Kernel};
-use faer::MatRef;
 use rand_core::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -218,10 +218,21 @@ impl Mlp {
     pub fn num_layers(&self) -> usize {
         self.layers.len()
     }
-    /// Weights of layer `l` as an (n_out × n_in) faer matrix view.
-    pub fn weights(&self, l: usize) -> MatRef<'_, f32> {
+    /// Weights of layer `l`: (n_out × n_in) column-major, entry (i, j) at `j * n_out + i`.
+    pub fn weights(&self, l: usize) -> &[f32] {
         let layer = self.layers[l];
-        MatRef::from_column_major_slice(&self.params[layer.w..layer.b], layer.n_out, layer.n_in)
+        &self.params[layer.w..layer.b]
+    }
+    /// (n_out, n_in) of layer `l`.
+    pub fn layer_shape(&self, l: usize) -> (usize, usize) {
+        let layer = self.layers[l];
+        (layer.n_out, layer.n_in)
+    }
+    /// Weights of layer `l` as an (n_out × n_in) faer matrix view.
+    #[cfg(feature = "faer")]
+    pub fn weights_faer(&self, l: usize) -> faer::MatRef<'_, f32> {
+        let (n_out, n_in) = self.layer_shape(l);
+        faer::MatRef::from_column_major_slice(self.weights(l), n_out, n_in)
     }
     /// Biases of layer `l`.
     pub fn bias(&self, l: usize) -> &[f32] {
@@ -411,8 +422,14 @@ mod tests {
             for hidden in [&[6][..], &[5, 4], &[4, 6, 3]] {
                 let shape = MlpShape::new(3, hidden, 2, act);
                 let mut mlp = Mlp::new(shape, &mut rng).unwrap();
-                // The weights as faer sees them equal the flat buffer's layout.
-                assert_eq!(mlp.weights(0)[(1, 2)], mlp.params()[2 * hidden[0] + 1]);
+                // Layer 0's weights are the buffer's first entries, column-major.
+                assert_eq!(mlp.layer_shape(0), (hidden[0], 3));
+                assert_eq!(
+                    mlp.weights(0)[2 * hidden[0] + 1],
+                    mlp.params()[2 * hidden[0] + 1]
+                );
+                #[cfg(feature = "faer")]
+                assert_eq!(mlp.weights_faer(0)[(1, 2)], mlp.params()[2 * hidden[0] + 1]);
                 let x = [0.3f32, -0.7, 0.9];
                 let target = [0.5f32, -0.25];
                 mlp.zero_grad();
@@ -486,20 +503,19 @@ mod tests {
         for (l, fan_in) in [10usize, 100, 95, 30].into_iter().enumerate() {
             let bound = 1.0 / (fan_in as f32).sqrt();
             let w = mlp.weights(l);
+            assert_eq!(w.len(), mlp.layer_shape(l).0 * fan_in);
             let mut max = 0.0f32;
             let mut sum_sq = 0.0f64;
-            for j in 0..w.ncols() {
-                for i in 0..w.nrows() {
-                    max = max.max(w[(i, j)].abs());
-                    sum_sq += f64::from(w[(i, j)]).powi(2);
-                }
+            for &x in w {
+                max = max.max(x.abs());
+                sum_sq += f64::from(x).powi(2);
             }
             assert!(
                 max <= bound && max > 0.9 * bound,
                 "layer {l}: {max} vs {bound}"
             );
             // Uniform(-b, b) has variance b²/3.
-            let var = sum_sq / (w.nrows() * w.ncols()) as f64;
+            let var = sum_sq / w.len() as f64;
             let want = f64::from(bound).powi(2) / 3.0;
             assert!(
                 (var - want).abs() / want < 0.15,
