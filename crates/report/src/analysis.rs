@@ -617,9 +617,22 @@ fn analyse_runs(
     Ok(out)
 }
 
-/// From a table3 CSV: the index (in `groups`) of the condition's best L at the threshold `at`
-/// (percent; the "best" row if `None`): the most negative effect against L = 0, or L = 0 itself
-/// if no L beats it; and of every L significantly detrimental at some threshold.
+/// One row of an effect table's CSV (`EffectTable::to_csv`), read by its header names.
+#[derive(Debug, serde::Deserialize)]
+struct EffectCsvRow {
+    condition: String,
+    /// A percentage, or `best`.
+    threshold_percent: String,
+    /// Empty where the row's threshold was not reached by any L.
+    ask_likelihood: String,
+    effect_pp: Option<f64>,
+    detrimental: Option<bool>,
+}
+
+/// From an effect table's CSV (table3's or a figure's): the index (in `groups`) of the
+/// condition's best L at the threshold `at` (percent; the "best" row if `None`): the most
+/// negative effect against L = 0, or L = 0 itself if no L beats it; and of every L
+/// significantly detrimental at some threshold. Rows that do not parse are skipped.
 fn learning_marks(
     csv: &str,
     condition: &str,
@@ -629,22 +642,25 @@ fn learning_marks(
     let index = |l: &str| groups.iter().position(|(label, _)| label == l);
     let mut best: Option<(f64, usize)> = None;
     let mut detrimental = Vec::new();
-    for line in csv.lines().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() < 8 || f[0] != condition {
+    let mut reader = csv::Reader::from_reader(csv.as_bytes());
+    for row in reader.deserialize::<EffectCsvRow>().filter_map(Result::ok) {
+        if row.condition != condition {
             continue;
         }
-        let (Some(i), Ok(effect)) = (index(f[3]), f[4].parse::<f64>()) else {
+        let (Some(i), Some(effect)) = (index(&row.ask_likelihood), row.effect_pp) else {
             continue;
         };
-        if f[7] == "true" && !detrimental.contains(&i) {
+        if row.detrimental == Some(true) && !detrimental.contains(&i) {
             detrimental.push(i);
         }
-        let row = match at {
-            Some(t) => f[1].parse::<f64>().is_ok_and(|r| (r - t).abs() < 1e-9),
-            None => f[1] == "best",
+        let at_row = match at {
+            Some(t) => row
+                .threshold_percent
+                .parse::<f64>()
+                .is_ok_and(|r| (r - t).abs() < 1e-9),
+            None => row.threshold_percent == "best",
         };
-        if row && effect < best.map_or(0.0, |b| b.0) {
+        if at_row && effect < best.map_or(0.0, |b| b.0) {
             best = Some((effect, i));
         }
     }
@@ -817,6 +833,25 @@ nao2,40,100,0.5,-20.0,0.001,sig,false
         assert_eq!(learning_marks(csv, "kuka2", &groups, Some(20.0)).0, Some(1));
         // In the "best" row no L beats L = 0.
         assert_eq!(learning_marks(csv, "kuka2", &groups, None).0, Some(0));
+        // Columns are read by name, not position; a "not reached" row has no cells to read.
+        let reordered: String = csv
+            .lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                format!(
+                    "{},{},{},{},{},{},{},{}\n",
+                    f[7], f[4], f[3], f[0], f[1], f[2], f[5], f[6]
+                )
+            })
+            .collect::<String>()
+            + "true,,,kuka2,5,,,not reached\n";
+        for at in [Some(40.0), Some(20.0), Some(5.0), None] {
+            assert_eq!(
+                learning_marks(&reordered, "kuka2", &groups, at),
+                learning_marks(csv, "kuka2", &groups, at),
+                "{at:?}"
+            );
+        }
     }
 
     /// A run whose epochs executed `steps` actions (cumulative) with `corrected` of each epoch's
