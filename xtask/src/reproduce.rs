@@ -300,7 +300,7 @@ fn run_spec(
     let outputs = analysis::analyse(&spec, &store).context("analysis")?;
     let manifest = store.dir().join(format!("{}-manifest.json", spec.name));
     write_atomic(&manifest, provenance(&spec).as_bytes())?;
-    print_analysis(&spec, &outputs);
+    print_analysis(&outputs);
     eprintln!("wrote {}", manifest.display());
     Ok(())
 }
@@ -330,12 +330,9 @@ fn provenance(spec: &Spec) -> String {
 }
 
 /// Prints an analysis' table and comparison with the paper, and where its files went.
-fn print_analysis(spec: &Spec, outputs: &analysis::Outputs) {
-    if let Some(table) = &outputs.table {
-        if let Some(note) = feedfreq_bench_harness::spec::axis_note(spec.step_axis) {
-            println!("{note}");
-        }
-        print!("{}", table.to_markdown());
+fn print_analysis(outputs: &analysis::Outputs) {
+    if let Some(md) = &outputs.table_markdown {
+        print!("{md}");
     }
     if let Some(cmp) = &outputs.comparison {
         println!("{}", cmp.summary());
@@ -376,7 +373,7 @@ fn partial(spec: &Spec, results: &Path) -> Result<()> {
             )
         }
     );
-    print_analysis(spec, &outputs);
+    print_analysis(&outputs);
     Ok(())
 }
 

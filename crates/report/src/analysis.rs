@@ -248,6 +248,8 @@ pub struct Outputs {
     pub files: Vec<PathBuf>,
     /// The effect table, for kinds that have one.
     pub table: Option<EffectTable>,
+    /// The effect table as `<spec>.md` holds it (with the step axis' note), for printing.
+    pub table_markdown: Option<String>,
     /// The effect table against the paper's Table 3, when they share rows.
     pub comparison: Option<crate::paper::PaperComparison>,
     /// The spec's `outputs`: files of other formats are not written.
@@ -465,6 +467,7 @@ fn analyse_runs(
                 None => table.to_markdown(),
             };
             out.write(dir.join(format!("{}.md", spec.name)), &md)?;
+            out.table_markdown = Some(md);
             out.write(dir.join(format!("{}.csv", spec.name)), &table.to_csv())?;
             out.write(dir.join(format!("{}.tex", spec.name)), &table.to_latex())?;
             out.write(
