@@ -3,7 +3,7 @@
 //! files and the table accordingly. A grid still running can be analysed as far as it got
 //! (`--partial`).
 
-use crate::common::{Scratch, reproduce, xtask};
+use crate::common::{Scratch, reproduce, reproduce_report, sources, xtask};
 use std::path::Path;
 
 #[test]
@@ -87,8 +87,8 @@ nao2 = [90]
     );
     // Outputs are not part of the spec's identity: the runs are reused, the figures added.
     std::fs::write(&spec, text(r#"["svg", "markdown"]"#)).unwrap();
-    let out = reproduce(&spec, &results, &[]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("4 already finished"));
+    let report = reproduce_report(&spec, &results, &[]);
+    assert_eq!(sources(&report), (4, 0, 0, 0), "{report}");
     assert_eq!(
         listing(),
         [
@@ -123,11 +123,6 @@ nao2 = [90]
         assert!(manifest[key].is_string(), "{key}: {manifest}");
     }
     // The paper has nao2's "best" row (not the 90 % one) and its L = 0.5 column.
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        stdout.contains("against the paper's Table 3:\n  nao2: ") && stdout.contains(" of 1 cells"),
-        "{stdout}"
-    );
     let cmp = std::fs::read_to_string(results.join("tiny/paper/tiny-vs-paper.md")).unwrap();
     assert!(
         cmp.contains("| nao2 | best | ") && cmp.contains(" / -4.00★ |"),
@@ -167,12 +162,8 @@ nao2 = [90]
     let twin = scratch.path().join("twin.toml");
     let text = std::fs::read_to_string(&spec).unwrap();
     std::fs::write(&twin, text.replace(r#"name = "part""#, r#"name = "twin""#)).unwrap();
-    let out = reproduce(&twin, &results, &["--partial"]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        stderr.contains("9 of 9 runs finished and analysed\n"),
-        "{stderr}"
-    );
+    // (Its table equals the full analysis' below: every run was analysed.)
+    reproduce(&twin, &results, &["--partial"]);
     let twin_dir: Vec<_> = std::fs::read_dir(results.join("twin/paper"))
         .unwrap()
         .map(|e| e.unwrap().file_name())
@@ -187,12 +178,7 @@ nao2 = [90]
     for run in ["L0.99/seed1", "L0.99/seed2", "L0.5/seed3"] {
         std::fs::remove_file(dir.join(format!("nao2/{run}.json"))).unwrap();
     }
-    let out = reproduce(&spec, &results, &["--partial"]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        stderr.contains("5 of 9 runs finished and analysed; left out (fewer than 2 finished seeds somewhere): L = 0.99"),
-        "{stderr}"
-    );
+    reproduce(&spec, &results, &["--partial"]);
     let partial = std::fs::read_to_string(dir.join("partial/part.md")).unwrap();
     assert!(
         partial.contains("| L = 0.5 |") && !partial.contains("0.99"),

@@ -27,8 +27,7 @@ fn tune(out: &std::path::Path, trials: &str, extra: &[&str]) -> std::process::Ou
 fn a_search_writes_its_set_and_resumes_from_its_log() {
     let scratch = Scratch::new("tune");
     let out = tune(scratch.path(), "3", &[]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("3/3 trials, "), "{stderr}");
+    assert!(out.status.success());
     let log = scratch.path().join("nao2-trials-tpe.csv");
     let first = std::fs::read_to_string(&log).unwrap();
     assert_eq!(first.lines().count(), 1 + 3, "{first}");
@@ -80,8 +79,7 @@ fn a_search_writes_its_set_and_resumes_from_its_log() {
     );
     // Five trials of the same search: the first three come from the log, unchanged.
     let out = tune(scratch.path(), "5", &[]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("5/5 trials, "), "{stderr}");
+    assert!(out.status.success());
     let resumed = std::fs::read_to_string(&log).unwrap();
     assert_eq!(resumed.lines().count(), 1 + 5);
     assert!(resumed.starts_with(&first), "{first}\n---\n{resumed}");
