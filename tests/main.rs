@@ -6,6 +6,7 @@ mod common;
 
 mod archive;
 mod bad_input;
+mod beyond;
 mod regression;
 mod resume;
 mod reuse;

@@ -107,12 +107,25 @@ fn all_outputs() -> Vec<Format> {
     Format::ALL.to_vec()
 }
 
-/// A named piecewise schedule: `pieces = [[1, 0.0], [14, 0.5], [18, 0.99]]`.
+/// A named schedule, one of: piecewise by epoch, `pieces = [[1, 0.0], [14, 0.5], [18, 0.99]]`;
+/// or driven by the agent's training episodes, `proficiency = { low = 0.0, high = 0.99 }`
+/// (`feedfreq_teacher::Proficiency`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NamedSchedule {
     pub label: String,
-    pub pieces: Vec<(u32, f64)>,
+    #[serde(default)]
+    pub pieces: Option<Vec<(u32, f64)>>,
+    #[serde(default)]
+    pub proficiency: Option<ProficiencyFile>,
+}
+
+/// `proficiency = { low = …, high = … }` of a named schedule.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProficiencyFile {
+    pub low: f64,
+    pub high: f64,
 }
 
 /// The `[quick]` reduction; absent keys keep the spec's value.
@@ -334,12 +347,27 @@ impl SpecFile {
             });
         }
         for (i, s) in self.schedules.iter().enumerate() {
-            let schedule = Schedule::piecewise(&s.pieces).map_err(|e| {
-                err(format!(
-                    "schedules[{i}] (`{}`).pieces = {:?}: {e}",
-                    s.label, s.pieces
-                ))
-            })?;
+            let schedule = match (&s.pieces, s.proficiency) {
+                (Some(pieces), None) => Schedule::piecewise(pieces).map_err(|e| {
+                    err(format!(
+                        "schedules[{i}] (`{}`).pieces = {pieces:?}: {e}",
+                        s.label
+                    ))
+                })?,
+                (None, Some(p)) => Schedule::proficiency(p.low, p.high).map_err(|e| {
+                    err(format!(
+                        "schedules[{i}] (`{}`).proficiency = {{ low = {}, high = {} }}: {e}",
+                        s.label, p.low, p.high
+                    ))
+                })?,
+                _ => {
+                    return Err(err(format!(
+                        "schedules[{i}] (`{}`): give exactly one of `pieces = [[epoch, L], ...]` \
+                         and `proficiency = {{ low = L, high = L }}`",
+                        s.label
+                    )));
+                }
+            };
             schedules.push(ScheduleEntry {
                 label: s.label.clone(),
                 schedule,
@@ -698,6 +726,42 @@ mod tests {
             e.contains("schedules[0] (`a`).pieces") && e.contains("strictly increase"),
             "{e}"
         );
+        let schedule = |body: &str| {
+            GOOD.replace(
+                "[quick]",
+                &format!("[[schedules]]\nlabel = \"a\"\n{body}\n[quick]"),
+            )
+        };
+        for (body, want) in [
+            (
+                "proficiency = { low = 0.0, high = 1.0 }",
+                "schedules[0] (`a`).proficiency = { low = 0, high = 1 }: ask likelihood 1 is outside [0, 1)",
+            ),
+            (
+                "pieces = [[1, 0.0]]\nproficiency = { low = 0.0, high = 0.5 }",
+                "give exactly one of `pieces",
+            ),
+            ("", "give exactly one of `pieces"),
+            ("proficiency = { low = 0.0 }", "missing field `high`"),
+            (
+                "proficiency = { low = 0.0, high = 0.5, rate = 2 }",
+                "unknown field `rate`",
+            ),
+        ] {
+            let e = load(&schedule(body), Scale::Paper).unwrap_err().to_string();
+            assert!(
+                e.starts_with("t.toml") && e.contains(want),
+                "want `{want}` in: {e}"
+            );
+        }
+        let good = load(
+            &schedule("proficiency = { low = 0.1, high = 0.9 }"),
+            Scale::Paper,
+        )
+        .unwrap();
+        let last = good.schedules.last().unwrap();
+        assert_eq!(last.label, "a");
+        assert_eq!(last.schedule, Schedule::proficiency(0.1, 0.9).unwrap());
         let no_quick = GOOD.split("[quick]").next().unwrap().to_owned();
         assert!(
             load(&no_quick, Scale::Quick)

@@ -189,6 +189,8 @@ pub struct Run<'d> {
     cumulative_steps: u64,
     consultations: u64,
     last_failure_rate: Option<f64>,
+    /// Share of the last epoch's training episodes that missed their goal.
+    last_train_failure_rate: Option<f64>,
     work: WorkCounts,
     /// Total actor updates this run may take (`u64::MAX`: unlimited).
     actor_update_budget: u64,
@@ -244,6 +246,7 @@ impl<'d> Run<'d> {
             cumulative_steps: 0,
             consultations: 0,
             last_failure_rate: None,
+            last_train_failure_rate: None,
             work: WorkCounts::default(),
             actor_update_budget,
             state: vec![0.0; sd],
@@ -389,6 +392,7 @@ impl<'d> Run<'d> {
             epoch: self.epoch,
             cumulative_steps: self.cumulative_steps,
             failure_rate: self.last_failure_rate,
+            train_failure_rate: self.last_train_failure_rate,
             consultations: self.consultations,
         });
         let data = self.data;
@@ -410,6 +414,7 @@ impl<'d> Run<'d> {
         };
         self.last_failure_rate = Some(test.failure_rate);
         let n = data.train.len() as f64;
+        self.last_train_failure_rate = Some(failures as f64 / n);
         let metrics = EpochMetrics {
             epoch: self.epoch,
             cumulative_steps: self.cumulative_steps,
@@ -611,6 +616,32 @@ mod tests {
         let m = exact.train_epoch(&mut |_| {}).unwrap();
         let mut again = Run::new(config(0.0, 4, 1), &data).unwrap();
         assert_eq!(m, again.train_epoch(&mut |_| {}).unwrap());
+    }
+
+    #[test]
+    fn a_proficiency_schedule_reads_the_previous_epochs_training_episodes() {
+        let data = Datasets::generate(&Condition::nao2(), 0);
+        let mut run = Run::new(
+            RunConfig {
+                schedule: Schedule::proficiency(0.2, 0.9).unwrap(),
+                ..config(0.0, 4, 4)
+            },
+            &data,
+        )
+        .unwrap();
+        let mut previous: Option<EpochMetrics> = None;
+        for _ in 0..4 {
+            let m = run.train_epoch(&mut |_| {}).unwrap();
+            let want = match &previous {
+                None => 0.2,
+                Some(p) => 0.2 + 0.7 * (1.0 - p.train_failure_rate),
+            };
+            assert!((m.ask_likelihood - want).abs() < 1e-12, "{m:?}");
+            assert_eq!(m.consultations > 0, want > 0.0);
+            previous = Some(m);
+        }
+        // The agent learns, so L rose above its start.
+        assert!(previous.unwrap().ask_likelihood > 0.3);
     }
 
     #[test]

@@ -103,6 +103,10 @@ struct Task {
     pair: usize,
     epoch: u32,
     cumulative_steps: u64,
+    /// Episodes of the current pass that reached their goal, and the last pass' share that
+    /// did not (what a proficiency schedule reads, as the Rust trainer's epochs give it).
+    pass_reached: u64,
+    last_train_failure_rate: Option<f64>,
     state: Vec<f32>,
 }
 
@@ -122,6 +126,8 @@ impl Task {
         self.episodes = 0;
         self.epoch = 0;
         self.cumulative_steps = 0;
+        self.pass_reached = 0;
+        self.last_train_failure_rate = None;
     }
 
     fn observation<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
@@ -184,6 +190,8 @@ impl Task {
             pair: 0,
             epoch: 0,
             cumulative_steps: 0,
+            pass_reached: 0,
+            last_train_failure_rate: None,
             state: vec![0.0; sd],
         })
     }
@@ -198,13 +206,19 @@ impl Task {
         let n = self.data.len();
         let within = (self.episodes % n as u64) as usize;
         if within == 0 {
-            // A new pass over the pairs: the next epoch of the schedule.
+            // A new pass over the pairs: the next epoch of the schedule. An episode left before
+            // its goal counts as one that missed it, as a truncated one does.
+            if self.epoch > 0 {
+                self.last_train_failure_rate = Some(1.0 - self.pass_reached as f64 / n as f64);
+            }
+            self.pass_reached = 0;
             self.epoch += 1;
             let consultations = self.interaction.feedback().totals().consultations;
             self.interaction.begin_epoch(&Progress {
                 epoch: self.epoch,
                 cumulative_steps: self.cumulative_steps,
                 failure_rate: None,
+                train_failure_rate: self.last_train_failure_rate,
                 consultations,
             });
             if self.order == GoalOrder::Shuffled {
@@ -253,6 +267,7 @@ impl Task {
         }
         let s = self.interaction.step(a);
         self.cumulative_steps += 1;
+        self.pass_reached += u64::from(s.reached);
         let obs = self.observation(py);
         Ok((
             obs,

@@ -77,6 +77,10 @@ pub struct Progress {
     pub cumulative_steps: u64,
     /// Test failure rate after the previous epoch (`None` before any evaluation).
     pub failure_rate: Option<f64>,
+    /// Share of the previous epoch's training episodes that did not reach their goal (`None`
+    /// in the first epoch): the agent's own signal, which a schedule may use without looking at
+    /// the test set.
+    pub train_failure_rate: Option<f64>,
     /// Teacher consultations so far.
     pub consultations: u64,
 }
@@ -89,6 +93,39 @@ pub enum Schedule {
     Constant(AskLikelihood),
     /// `(first epoch, L)` pieces; the first starts at epoch 1 and epochs strictly increase.
     Piecewise(Vec<(u32, AskLikelihood)>),
+    /// L set each epoch from the agent's proficiency (see [`Proficiency`]).
+    Proficiency(Proficiency),
+}
+
+/// A schedule driven by the agent's own training episodes (beyond the paper; its Future Work
+/// asks for L adjusted during training, and its hand-made KUKA 2 DoF schedule raises L as the
+/// agent gets better): for epoch e,
+///
+///   L_e = low + (high − low) · (1 − f_{e−1}),
+///
+/// where f_{e−1} is the share of epoch e − 1's training episodes that did not reach the goal
+/// ([`Progress::train_failure_rate`]); the first epoch runs at `low`. An agent that fails every
+/// training episode gets `low`, one that reaches every goal `high`. The test set is never
+/// looked at. L changes only between epochs, and the consultation draw stays the per-step
+/// nested draw of every schedule.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Proficiency {
+    pub low: AskLikelihood,
+    pub high: AskLikelihood,
+}
+
+impl Proficiency {
+    /// L for an agent whose previous epoch failed `train_failure_rate` of its training episodes.
+    pub fn at(&self, train_failure_rate: Option<f64>) -> AskLikelihood {
+        let Some(f) = train_failure_rate else {
+            return self.low;
+        };
+        let (lo, hi) = (self.low.value(), self.high.value());
+        let l = lo + (hi - lo) * (1.0 - f.clamp(0.0, 1.0));
+        // Between low and high, both in [0, 1); `min`/`max` guard the last bit.
+        AskLikelihood::new(l.clamp(lo.min(hi), lo.max(hi))).expect("between two valid L")
+    }
 }
 
 impl Schedule {
@@ -110,6 +147,15 @@ impl Schedule {
         Ok(Schedule::Piecewise(pieces))
     }
 
+    /// A proficiency-driven schedule from `low` (no training episode reached) to `high` (every
+    /// one reached).
+    pub fn proficiency(low: f64, high: f64) -> Result<Schedule, ScheduleError> {
+        Ok(Schedule::Proficiency(Proficiency {
+            low: AskLikelihood::new(low)?,
+            high: AskLikelihood::new(high)?,
+        }))
+    }
+
     /// The paper's adaptive run (KUKA 2 DoF): 0.0, 0.5 from epoch 14, 0.99 from epoch 18.
     pub fn paper_adaptive() -> Schedule {
         Schedule::piecewise(&[(1, 0.0), (14, 0.5), (18, 0.99)]).expect("valid by construction")
@@ -124,6 +170,7 @@ impl Schedule {
                 .take_while(|(start, _)| *start <= progress.epoch)
                 .last()
                 .map_or(AskLikelihood::ZERO, |p| p.1),
+            Schedule::Proficiency(p) => p.at(progress.train_failure_rate),
         }
     }
 
@@ -133,6 +180,7 @@ impl Schedule {
         match self {
             Schedule::Constant(l) => l.value() == 0.0,
             Schedule::Piecewise(p) => p.iter().all(|(_, l)| l.value() == 0.0),
+            Schedule::Proficiency(p) => p.low.value() == 0.0 && p.high.value() == 0.0,
         }
     }
 
@@ -145,6 +193,7 @@ impl Schedule {
                 .map(|(e, l)| format!("{l}@{e}"))
                 .collect::<Vec<_>>()
                 .join(","),
+            Schedule::Proficiency(p) => format!("proficiency {}-{}", p.low, p.high),
         }
     }
 }
@@ -192,6 +241,37 @@ mod tests {
             (0.0, 0.0, 0.5, 0.5, 0.99, 0.99)
         );
         assert_eq!(s.label(), "0@1,0.5@14,0.99@18");
+    }
+
+    #[test]
+    fn a_proficiency_schedule_follows_the_training_episodes() {
+        let s = Schedule::proficiency(0.1, 0.9).unwrap();
+        let at = |train_failure_rate| {
+            s.at(&Progress {
+                epoch: 7,
+                train_failure_rate,
+                // The test set plays no part.
+                failure_rate: Some(0.0),
+                ..Progress::default()
+            })
+            .value()
+        };
+        assert_eq!(at(None), 0.1);
+        assert_eq!(at(Some(1.0)), 0.1);
+        assert_eq!(at(Some(0.0)), 0.9);
+        assert!((at(Some(0.25)) - 0.7).abs() < 1e-12);
+        // Monotone: the fewer failures, the more the teacher is asked.
+        let ls: Vec<f64> = (0..=20)
+            .map(|k| at(Some(1.0 - f64::from(k) / 20.0)))
+            .collect();
+        assert!(ls.windows(2).all(|w| w[0] <= w[1]), "{ls:?}");
+        // Falling from high to low works too, and the range stays [0, 1).
+        let down = Schedule::proficiency(0.99, 0.0).unwrap();
+        assert_eq!(down.at(&Progress::default()).value(), 0.99);
+        assert!(Schedule::proficiency(0.0, 1.0).is_err());
+        assert!(Schedule::proficiency(0.0, 0.0).unwrap().never_consults());
+        assert!(!s.never_consults());
+        assert_eq!(s.label(), "proficiency 0.1-0.9");
     }
 
     #[test]
