@@ -10,8 +10,18 @@ use std::path::Path;
 fn the_proficiency_schedule_trains_and_is_compared_with_fixed_l() {
     let scratch = Scratch::new("auto-l");
     let results = scratch.path().join("results");
-    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/fig-auto-l.toml");
-    reproduce(&spec, &results, &["--scale", "quick"]);
+    let experiments = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+    // The complexity measurement beside it, for the heuristic's choice of L.
+    reproduce(
+        &experiments.join("fig-complexity.toml"),
+        &results,
+        &["--scale", "quick"],
+    );
+    reproduce(
+        &experiments.join("fig-auto-l.toml"),
+        &results,
+        &["--scale", "quick"],
+    );
     let dir = results.join("fig-auto-l/quick");
     let table = std::fs::read_to_string(dir.join("fig-auto-l.md")).unwrap();
     for row in [
@@ -49,4 +59,37 @@ fn the_proficiency_schedule_trains_and_is_compared_with_fixed_l() {
     }
     // 2 conditions × 3 agents × 5 epochs.
     assert_eq!(checked, 30);
+    // The heuristic's L per condition comes from fig-complexity.csv: an L > 0 of the grid,
+    // the one nearest the band's middle.
+    let complexity =
+        std::fs::read_to_string(results.join("fig-complexity/quick/fig-complexity.csv")).unwrap();
+    for condition in ["nao2", "kuka2"] {
+        let rel = |l: &str| -> f64 {
+            let line = complexity
+                .lines()
+                .find(|r| r.starts_with(&format!("{condition},{l},")))
+                .unwrap();
+            line.split(',').nth(4).unwrap().parse().unwrap()
+        };
+        let want = ["0.5", "0.99"]
+            .into_iter()
+            .min_by(|a, b| {
+                let d = |l: &str| {
+                    let r = rel(l);
+                    if (0.78..=0.95).contains(&r) {
+                        (r - 0.865).abs()
+                    } else {
+                        1.0 + (r - 0.865).abs()
+                    }
+                };
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        let band_table = table.split("| complexity-chosen L |").nth(1).unwrap();
+        let row = band_table
+            .lines()
+            .find(|l| l.starts_with(&format!("| {condition} | {want} | ")))
+            .unwrap_or_else(|| panic!("{condition}: L = {want} in\n{table}"));
+        assert!(row.contains("proficiency: "), "{row}");
+    }
 }

@@ -184,6 +184,11 @@ pub struct SpecFile {
     /// `feedfreq_teacher::Imperfection`); the paper's ideal teacher by default.
     #[serde(default)]
     pub teacher: Imperfection,
+    /// `schedules` kind: the band of relative task complexity from which the paper's heuristic
+    /// picks an initial L (Discussion: about 0.78 to 0.95), read off `fig-complexity` of the same
+    /// scale; analysis only.
+    #[serde(default)]
+    pub complexity_band: Option<[f64; 2]>,
     pub quick: Option<Reduction>,
 }
 
@@ -251,6 +256,9 @@ pub struct Spec {
     /// Training, like `steps_max_counts`: in the hash only when not the paper's teacher.
     #[serde(skip_serializing_if = "Imperfection::is_ideal")]
     pub teacher: Imperfection,
+    /// Analysis only, like `outputs`: not part of the hash.
+    #[serde(skip)]
+    pub complexity_band: Option<[f64; 2]>,
 }
 
 /// The grid part of a spec (empty for kinds that train nothing).
@@ -471,7 +479,32 @@ impl SpecFile {
             step_axis: self.step_axis,
             steps_max_counts: self.steps_max_counts,
             teacher: self.checked_teacher(file)?,
+            complexity_band: self.checked_band(file)?,
         })
+    }
+
+    /// `complexity_band = [low, high]` with 0 < low < high <= 1, for the `schedules` kind only.
+    fn checked_band(&self, file: &str) -> Result<Option<[f64; 2]>, SpecError> {
+        let Some([lo, hi]) = self.complexity_band else {
+            return Ok(None);
+        };
+        let err = |message: String| SpecError {
+            file: file.to_owned(),
+            message,
+        };
+        if self.kind != Kind::Schedules {
+            return Err(err(format!(
+                "complexity_band: allowed only for kind = \"schedules\" (this spec's kind is {:?})",
+                self.kind
+            )));
+        }
+        if !(lo > 0.0 && lo < hi && hi <= 1.0) {
+            return Err(err(format!(
+                "complexity_band = [{lo}, {hi}]: allowed are 0 < low < high <= 1 (relative task \
+                 complexity; the paper's band is [0.78, 0.95])"
+            )));
+        }
+        Ok(Some([lo, hi]))
     }
 
     /// A kind that trains nothing: only conditions, hyperparameter files and outputs apply.
@@ -754,6 +787,22 @@ mod tests {
                 "want `{want}` in: {e}"
             );
         }
+        let band =
+            |b: &str| GOOD.replace("epochs = 3", &format!("epochs = 3\ncomplexity_band = {b}"));
+        let schedules_kind = |b: &str| band(b).replace("effect-table", "schedules");
+        let e = load(&schedules_kind("[0.95, 0.78]"), Scale::Paper)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("complexity_band = [0.95, 0.78]: allowed are 0 < low < high <= 1"),
+            "{e}"
+        );
+        let e = load(&band("[0.78, 0.95]"), Scale::Paper)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("allowed only for kind = \"schedules\""), "{e}");
+        let ok = load(&schedules_kind("[0.78, 0.95]"), Scale::Paper).unwrap();
+        assert_eq!(ok.complexity_band, Some([0.78, 0.95]));
         let good = load(
             &schedule("proficiency = { low = 0.1, high = 0.9 }"),
             Scale::Paper,

@@ -498,6 +498,8 @@ fn analyse_runs(
             out.table = Some(table);
         }
         Kind::Schedules => {
+            // Per condition, each schedule's area under its mean curve.
+            let mut areas: Vec<(String, Vec<(String, f64)>)> = Vec::new();
             let mut md = String::from(
                 "| condition | schedule | area under the mean failure-rate curve up to the common step count | common step count | final mean failure rate | final mean steps |\n|---|---|---|---|---|---|\n",
             );
@@ -512,6 +514,14 @@ fn analyse_runs(
                     .iter()
                     .filter_map(|m| m.steps.last().copied())
                     .fold(f64::INFINITY, f64::min);
+                areas.push((
+                    cr.condition.clone(),
+                    groups
+                        .iter()
+                        .zip(&means)
+                        .map(|(g, m)| (g.label.clone(), m.area_up_to(common)))
+                        .collect(),
+                ));
                 for (g, m) in groups.iter().zip(&means) {
                     let _ = writeln!(
                         md,
@@ -540,6 +550,9 @@ fn analyse_runs(
             md.push_str(
                 "\nArea: trapezoid rule over cumulative steps (linear axis) from the first evaluation up to the smallest final step count of the schedules; lower is better.\n",
             );
+            if let Some(band) = spec.complexity_band {
+                md.push_str(&band_report(spec, &dir, band, &areas));
+            }
             out.write(dir.join(format!("{}.md", spec.name)), &md)?;
         }
         Kind::Complexity => {
@@ -563,6 +576,9 @@ fn analyse_runs(
             };
             let mut marked = Vec::new();
             let mut series = Vec::new();
+            let mut csv = String::from(
+                "condition,ask_likelihood,train_failure_rate_mean,train_failure_rate_sem,relative,p_value\n",
+            );
             for cr in &runs {
                 let rates: Vec<Vec<f64>> = cr
                     .groups
@@ -582,6 +598,14 @@ fn analyse_runs(
                         s.sem,
                         s.mean / base.mean,
                         p
+                    );
+                    let _ = writeln!(
+                        csv,
+                        "{},{label},{},{},{},{p}",
+                        cr.condition,
+                        s.mean,
+                        s.sem,
+                        s.mean / base.mean
                     );
                     relative.push(s.mean / base.mean);
                 }
@@ -611,6 +635,7 @@ fn analyse_runs(
                 );
             }
             out.write(dir.join(format!("{}.md", spec.name)), &md)?;
+            out.write(dir.join(format!("{}.csv", spec.name)), &csv)?;
             let labels: Vec<String> = spec.schedules.iter().map(|s| s.label.clone()).collect();
             out.plot(dir.join(format!("{}.svg", spec.name)), |path| {
                 plot::complexity(path, &labels, &series)
@@ -618,6 +643,119 @@ fn analyse_runs(
         }
     }
     Ok(out)
+}
+
+/// One row of `fig-complexity.csv`, read by its header names.
+#[derive(Debug, serde::Deserialize)]
+struct ComplexityCsvRow {
+    condition: String,
+    ask_likelihood: String,
+    relative: f64,
+}
+
+/// The paper's initial-L heuristic, automated (Discussion: the best early L lies where the
+/// teacher leaves ≈ 0.78–0.95 of the untrained agent's failures): per condition, the L of the
+/// `fig-complexity` results of the same scale beside this folder whose relative task complexity
+/// lies in `band` and nearest its middle (none in the band: nearest to it; never the baseline
+/// L = 0), and where that L and
+/// each non-constant schedule rank among the fixed L by area (1 = smallest).
+fn band_report(
+    spec: &Spec,
+    dir: &Path,
+    band: [f64; 2],
+    areas: &[(String, Vec<(String, f64)>)],
+) -> String {
+    let file = dir.parent().and_then(|p| p.parent()).map(|r| {
+        r.join("fig-complexity")
+            .join(spec.scale.name())
+            .join("fig-complexity.csv")
+    });
+    let rows: Vec<ComplexityCsvRow> = file
+        .as_ref()
+        .and_then(|f| std::fs::read_to_string(f).ok())
+        .map(|text| {
+            csv::Reader::from_reader(text.as_bytes())
+                .deserialize()
+                .filter_map(Result::ok)
+                .collect()
+        })
+        .unwrap_or_default();
+    let mut md = format!(
+        "\nThe paper's heuristic, automated: the L whose relative task complexity (fig-complexity, {} scale) lies in [{}, {}], nearest its middle; rank = place by area among the {} fixed L (1 = smallest area).\n\n| condition | complexity-chosen L | its relative complexity | its rank | best fixed L by area | rank of each other schedule |\n|---|---|---|---|---|---|\n",
+        spec.scale.name(),
+        band[0],
+        band[1],
+        spec.schedules
+            .iter()
+            .filter(|s| matches!(s.schedule, feedfreq_teacher::Schedule::Constant(_)))
+            .count()
+    );
+    let middle = (band[0] + band[1]) / 2.0;
+    let distance = |r: f64| {
+        if r < band[0] {
+            band[0] - r + 1.0
+        } else if r > band[1] {
+            r - band[1] + 1.0
+        } else {
+            (r - middle).abs()
+        }
+    };
+    for (condition, by_label) in areas {
+        let fixed: Vec<(&str, f64)> = spec
+            .schedules
+            .iter()
+            .filter(|s| matches!(s.schedule, feedfreq_teacher::Schedule::Constant(_)))
+            .filter_map(|s| {
+                by_label
+                    .iter()
+                    .find(|(l, _)| *l == s.label)
+                    .map(|(l, a)| (l.as_str(), *a))
+            })
+            .collect();
+        let rank = |area: f64| 1 + fixed.iter().filter(|(_, a)| *a < area).count();
+        let best = fixed
+            .iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or("-", |b| b.0);
+        let chosen = rows
+            .iter()
+            // L = 0 is the baseline the complexities are relative to, not a choice.
+            .filter(|r| {
+                &r.condition == condition
+                    && r.ask_likelihood != "0"
+                    && fixed.iter().any(|(l, _)| *l == r.ask_likelihood)
+            })
+            .min_by(|a, b| distance(a.relative).total_cmp(&distance(b.relative)));
+        let (l, rel, r) = match chosen {
+            Some(c) => {
+                let area = fixed
+                    .iter()
+                    .find(|(l, _)| *l == c.ask_likelihood)
+                    .map(|f| f.1);
+                (
+                    c.ask_likelihood.clone(),
+                    format!("{:.3}", c.relative),
+                    area.map_or("-".to_owned(), |a| rank(a).to_string()),
+                )
+            }
+            None => (
+                "no fig-complexity results".to_owned(),
+                "-".to_owned(),
+                "-".to_owned(),
+            ),
+        };
+        let others: Vec<String> = by_label
+            .iter()
+            .filter(|(label, _)| !fixed.iter().any(|(l, _)| l == label))
+            .map(|(label, a)| format!("{label}: {}", rank(*a)))
+            .collect();
+        let _ = writeln!(
+            md,
+            "| {condition} | {l} | {rel} | {r} | {best} | {} |",
+            others.join(", ")
+        );
+    }
+    md
 }
 
 /// One row of an effect table's CSV (`EffectTable::to_csv`), read by its header names.
