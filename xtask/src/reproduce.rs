@@ -140,9 +140,12 @@ fn available_specs() -> Vec<String> {
 /// runs once and the figures take them from `shared-runs`; `fig-complexity` last, because its
 /// marks come from table3 (or the `fig-<condition>` specs) of the same scale.
 fn all_order(mut names: Vec<String>) -> Vec<String> {
+    // fig-complexity reads the learning grids' effect tables; fig-auto-l reads fig-complexity's
+    // relative complexities (its `complexity_band`).
     let rank = |n: &str| match n {
         _ if n.starts_with("table") => 0,
         "fig-complexity" => 2,
+        "fig-auto-l" => 3,
         _ => 1,
     };
     names.sort_by(|a, b| rank(a).cmp(&rank(b)).then_with(|| a.cmp(b)));
@@ -493,13 +496,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn all_runs_tables_first_and_complexity_last() {
+    fn all_runs_tables_first_then_complexity_then_what_reads_it() {
         let names = available_specs();
         let order = all_order(names.clone());
         assert_eq!(order.len(), names.len());
         let pos = |n: &str| order.iter().position(|x| x == n).unwrap();
         assert_eq!(&order[..3], ["table1", "table2", "table3"]);
-        assert_eq!(order.last().map(String::as_str), Some("fig-complexity"));
+        assert_eq!(order.last().map(String::as_str), Some("fig-auto-l"));
         for fig in [
             "fig-nao2",
             "fig-nao4",
@@ -508,6 +511,7 @@ mod tests {
             "fig-kuka7",
         ] {
             assert!(pos("table3") < pos(fig) && pos(fig) < pos("fig-complexity"));
+            assert!(pos("fig-complexity") < pos("fig-auto-l"));
         }
     }
 }
