@@ -31,6 +31,31 @@ fn the_proficiency_schedule_trains_and_is_compared_with_fixed_l() {
     ] {
         assert!(table.contains(row), "{row} in\n{table}");
     }
+    // Against the best fixed L: a row per threshold (4 + "best") and non-constant schedule, or
+    // one "not reached" row.
+    let against = table
+        .split("| condition | threshold (%) |")
+        .nth(1)
+        .unwrap()
+        .split("\n\n")
+        .next()
+        .unwrap();
+    for condition in ["nao2", "kuka2"] {
+        let rows: Vec<&str> = against
+            .lines()
+            .filter(|l| l.starts_with(&format!("| {condition} | ")))
+            .collect();
+        let answered = rows
+            .iter()
+            .filter(|r| r.contains("| proficiency |"))
+            .count()
+            + rows.iter().filter(|r| r.contains("not reached")).count();
+        assert_eq!(answered, 5, "{condition}:\n{against}");
+        assert!(
+            rows.iter()
+                .any(|r| r.contains("| best | ") && r.contains("| adaptive |"))
+        );
+    }
     // Per epoch: L starts at `low` (0) and follows the previous epoch's training episodes.
     let mut reader = csv::Reader::from_path(dir.join("runs.csv")).unwrap();
     let header = reader.headers().unwrap().clone();

@@ -500,6 +500,8 @@ fn analyse_runs(
         Kind::Schedules => {
             // Per condition, each schedule's area under its mean curve.
             let mut areas: Vec<(String, Vec<(String, f64)>)> = Vec::new();
+            // Rows of the table against the best fixed L (conditions with thresholds).
+            let mut against_best = String::new();
             let mut md = String::from(
                 "| condition | schedule | area under the mean failure-rate curve up to the common step count | common step count | final mean failure rate | final mean steps |\n|---|---|---|---|---|---|\n",
             );
@@ -541,6 +543,13 @@ fn analyse_runs(
                         curve: m,
                     })
                     .collect();
+                if spec
+                    .thresholds
+                    .get(&cr.condition)
+                    .is_some_and(|t| !t.is_empty())
+                {
+                    against_best.push_str(&against_best_fixed(spec, &cr.condition, &groups)?);
+                }
                 let title = format!("{}: schedules", cr.condition);
                 out.plot(
                     dir.join(format!("{}-{}.svg", spec.name, cr.condition)),
@@ -550,6 +559,10 @@ fn analyse_runs(
             md.push_str(
                 "\nArea: trapezoid rule over cumulative steps (linear axis) from the first evaluation up to the smallest final step count of the schedules; lower is better.\n",
             );
+            if !against_best.is_empty() {
+                md.push_str(AGAINST_BEST_HEADER);
+                md.push_str(&against_best);
+            }
             if let Some(band) = spec.complexity_band {
                 md.push_str(&band_report(spec, &dir, band, &areas));
             }
@@ -643,6 +656,66 @@ fn analyse_runs(
         }
     }
     Ok(out)
+}
+
+const AGAINST_BEST_HEADER: &str = "\nEach schedule that is not a fixed L against the best fixed L at each threshold: thresholded failure rates as in Table 3 (each agent's best failure rate up to the step where the first mean curve reaches the threshold; \"best\": over the whole run), the fixed L with the lowest mean as the baseline, two-sided rank-sum test. worse / better: p < 0.05.\n\n| condition | threshold (%) | best fixed L (mean %) | schedule | difference (points) | p | verdict |\n|---|---|---|---|---|---|---|\n";
+
+/// The rows of [`AGAINST_BEST_HEADER`]'s table for one condition: at each of its thresholds
+/// (and "best"), every non-constant schedule against the fixed L whose thresholded failure
+/// rates have the lowest mean.
+fn against_best_fixed(
+    spec: &Spec,
+    condition: &str,
+    groups: &[Group],
+) -> Result<String, AnalysisError> {
+    let fixed: Vec<bool> = spec
+        .schedules
+        .iter()
+        .map(|s| matches!(s.schedule, feedfreq_teacher::Schedule::Constant(_)))
+        .collect();
+    let mut md = String::new();
+    for threshold in Threshold::rows(&spec.thresholds[condition]) {
+        let Outcome::Reached { per_group, .. } = thresholded(groups, 0, threshold)? else {
+            let _ = writeln!(
+                md,
+                "| {condition} | {} | not reached by any schedule | | | | |",
+                threshold.label()
+            );
+            continue;
+        };
+        let Some(best) = (0..groups.len())
+            .filter(|&i| fixed[i])
+            .min_by(|&a, &b| per_group[a].mean.total_cmp(&per_group[b].mean))
+        else {
+            continue;
+        };
+        let Outcome::Reached { comparisons, .. } = thresholded(groups, best, threshold)? else {
+            continue;
+        };
+        for c in comparisons.iter().filter(|c| {
+            groups
+                .iter()
+                .position(|g| g.label == c.label)
+                .is_some_and(|i| !fixed[i])
+        }) {
+            let verdict = match (c.test.p_value < 0.05, c.mean_difference > 0.0) {
+                (true, true) => "worse",
+                (true, false) => "better",
+                (false, _) => "not significant",
+            };
+            let _ = writeln!(
+                md,
+                "| {condition} | {} | {} ({:.2}) | {} | {:+.2} | {:.3} | {verdict} |",
+                threshold.label(),
+                groups[best].label,
+                per_group[best].mean * 100.0,
+                c.label,
+                c.mean_difference * 100.0,
+                c.test.p_value
+            );
+        }
+    }
+    Ok(md)
 }
 
 /// One row of `fig-complexity.csv`, read by its header names.
