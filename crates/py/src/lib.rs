@@ -52,14 +52,20 @@ fn dataset(datasets: Datasets, split: Split) -> Dataset {
     }
 }
 
-/// `ask_likelihood` as a constant L or `(first epoch, L)` pieces.
-fn schedule(constant: Option<f64>, pieces: Option<Vec<(u32, f64)>>) -> PyResult<Schedule> {
-    let result = match (constant, pieces) {
-        (Some(l), None) => Schedule::constant(l),
-        (None, Some(p)) => Schedule::piecewise(&p),
+/// `ask_likelihood` as a constant L, `(first epoch, L)` pieces, or a proficiency-driven
+/// `(low, high)` (`feedfreq_teacher::Proficiency`).
+fn schedule(
+    constant: Option<f64>,
+    pieces: Option<Vec<(u32, f64)>>,
+    proficiency: Option<(f64, f64)>,
+) -> PyResult<Schedule> {
+    let result = match (constant, pieces, proficiency) {
+        (Some(l), None, None) => Schedule::constant(l),
+        (None, Some(p), None) => Schedule::piecewise(&p),
+        (None, None, Some((low, high))) => Schedule::proficiency(low, high),
         _ => {
             return Err(value_error(
-                "ask_likelihood: give one number or one list of pieces",
+                "ask_likelihood: give one number, one list of pieces or one proficiency range",
             ));
         }
     };
@@ -141,7 +147,7 @@ impl Task {
     #[new]
     #[pyo3(signature = (condition, ask_likelihood=None, pieces=None, dataset_seed=0, split="train",
         error_rate=0.0, correction_budget=None, consultation_budget=None,
-        steps_max_counts="executed", goal_order="dataset"))]
+        steps_max_counts="executed", goal_order="dataset", proficiency=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         condition: &str,
@@ -154,9 +160,10 @@ impl Task {
         consultation_budget: Option<u64>,
         steps_max_counts: &str,
         goal_order: &str,
+        proficiency: Option<(f64, f64)>,
     ) -> PyResult<Task> {
         let cond = self::condition(condition)?;
-        let schedule = self::schedule(ask_likelihood, pieces)?;
+        let schedule = self::schedule(ask_likelihood, pieces, proficiency)?;
         let teacher = Imperfection {
             error_rate,
             correction_budget,

@@ -95,6 +95,32 @@ def test_a_correction_budget_silences_the_teacher():
     assert env.task.teacher_totals[1] == 5
 
 
+def test_a_proficiency_schedule_follows_the_previous_pass():
+    schedule = feedfreq.Schedule.proficiency(0.5, 0.9)
+    env = feedfreq.ReachingEnv("nao2", ask_likelihood=schedule)
+    n = env.task.pairs
+    rng = np.random.default_rng(3)
+    reached = 0
+    _, info = env.reset(seed=0)
+    assert (info["epoch"], info["ask_likelihood"]) == (1, 0.5)
+    for episode in range(n):
+        if episode > 0:
+            _, info = env.reset()
+            assert info["epoch"] == 1
+        while True:
+            action = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                reached += int(terminated)
+                break
+    assert 0 < reached < n
+    _, info = env.reset()
+    assert info["epoch"] == 2
+    assert info["ask_likelihood"] == pytest.approx(0.5 + 0.4 * reached / n, abs=1e-12)
+    with pytest.raises(ValueError, match="ask_likelihood"):
+        feedfreq.ReachingEnv("nao2", ask_likelihood=feedfreq.Schedule.proficiency(0.5, 1.0))
+
+
 def test_truncation_comes_at_steps_max():
     env = feedfreq.ReachingEnv("kuka7", ask_likelihood=0.0)
     env.reset(seed=0)

@@ -39,9 +39,11 @@ CONDITIONS = ("nao2", "nao4", "kuka2", "kuka4", "kuka7", "nao4-hand", "nao4-alt"
 @dataclass(frozen=True)
 class Schedule:
     """How L evolves over epochs (passes over the split): ``pieces`` of ``(first epoch, L)``,
-    the first starting at epoch 1."""
+    the first starting at epoch 1; or, with ``proficiency_range = (low, high)``, set each pass
+    from the previous pass's episodes: low + (high - low) * (1 - share that missed the goal)."""
 
-    pieces: Tuple[Tuple[int, float], ...]
+    pieces: Tuple[Tuple[int, float], ...] = ()
+    proficiency_range: Optional[Tuple[float, float]] = None
 
     @staticmethod
     def constant(ask_likelihood: float) -> "Schedule":
@@ -50,6 +52,12 @@ class Schedule:
     @staticmethod
     def piecewise(pieces: Sequence[Tuple[int, float]]) -> "Schedule":
         return Schedule(tuple((int(e), float(l)) for e, l in pieces))
+
+    @staticmethod
+    def proficiency(low: float, high: float) -> "Schedule":
+        """L from ``low`` (no episode of the previous pass reached its goal; also the first
+        pass) to ``high`` (every one did), as ``fig-auto-l``'s schedule."""
+        return Schedule((), (float(low), float(high)))
 
     @staticmethod
     def paper_adaptive() -> "Schedule":
@@ -61,15 +69,17 @@ AskLikelihood = Union[float, Schedule, Sequence[Tuple[int, float]]]
 
 
 def _schedule_arguments(ask_likelihood: AskLikelihood):
-    """(constant, pieces) for ``_core.Task``; raises ValueError for anything else."""
+    """(constant, pieces, proficiency) for ``_core.Task``; raises ValueError for anything else."""
     if isinstance(ask_likelihood, Schedule):
-        return None, list(ask_likelihood.pieces)
+        if ask_likelihood.proficiency_range is not None:
+            return None, None, ask_likelihood.proficiency_range
+        return None, list(ask_likelihood.pieces), None
     if isinstance(ask_likelihood, (bool, np.bool_)):
         raise ValueError("ask_likelihood: a number in [0, 1), a Schedule or (epoch, L) pieces, not a bool")
     if isinstance(ask_likelihood, (int, float, np.integer, np.floating)):
-        return float(ask_likelihood), None  # its range is checked by the Rust schedule
+        return float(ask_likelihood), None, None  # its range is checked by the Rust schedule
     try:
-        return None, [(int(e), float(l)) for e, l in ask_likelihood]
+        return None, [(int(e), float(l)) for e, l in ask_likelihood], None
     except (TypeError, ValueError):
         raise ValueError(
             f"ask_likelihood = {ask_likelihood!r}: allowed are a number in [0, 1), "
@@ -96,7 +106,7 @@ class ReachingEnv(gymnasium.Env):
     ):
         if not isinstance(condition, str):
             raise ValueError(f"condition = {condition!r}: a condition name such as 'kuka2'")
-        constant, pieces = _schedule_arguments(ask_likelihood)
+        constant, pieces, proficiency = _schedule_arguments(ask_likelihood)
         for name, value in (("correction_budget", correction_budget), ("consultation_budget", consultation_budget)):
             if value is not None and (not isinstance(value, (int, np.integer)) or value < 0):
                 raise ValueError(f"{name} = {value!r}: allowed are None or an integer >= 0")
@@ -113,6 +123,7 @@ class ReachingEnv(gymnasium.Env):
             consultation_budget,
             steps_max_counts,
             goal_order,
+            proficiency,
         )
         self.condition = self._task.condition
         self.observation_space = spaces.Box(-1.0, 1.0, (self._task.state_dim,), np.float32)
