@@ -8,6 +8,7 @@ use feedfreq_bench_harness::runner::{self, GridOptions, run_grid};
 use feedfreq_bench_harness::spec::{Kind, Scale, Spec};
 use feedfreq_bench_harness::store::{Store, write_atomic};
 use feedfreq_report::analysis;
+use feedfreq_report::output::Writer;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -224,12 +225,12 @@ fn run_spec(
     if !spec.kind.trains() {
         // Tables 1 and 2 train nothing: no store, no scale, no grid.
         let dir = results.join(&spec.name);
-        let mut written = Written::default();
+        let mut written = Writer::for_spec(&spec);
         match spec.kind {
             Kind::EpisodeBounds => table1::run(&spec, &dir, &mut written)?,
             _ => table2::run(&spec, &dir, &mut written)?,
         }
-        written.report();
+        report_written(written.files());
         return Ok(());
     }
     if let Some(n) = args.verify {
@@ -340,7 +341,7 @@ fn print_analysis(outputs: &analysis::Outputs) {
     if let Some(cmp) = &outputs.comparison {
         println!("{}", cmp.summary());
     }
-    report_written(&outputs.files);
+    report_written(outputs.written.files());
 }
 
 /// `--partial`: the analysis of the runs finished so far, beside the full one's folder.
@@ -462,26 +463,6 @@ fn verify(spec: &Spec, archive: &Archive, n: usize, jobs: usize) -> Result<()> {
     }
     eprintln!("{} archived runs of {} verified", checked.len(), spec.name);
     Ok(())
-}
-
-/// Files a target wrote; formats the spec's `outputs` leave out are skipped.
-#[derive(Debug, Default)]
-pub struct Written(Vec<PathBuf>);
-
-impl Written {
-    /// Writes `text` to `path` atomically if the spec asks for its format.
-    pub fn write(&mut self, spec: &Spec, path: &Path, text: &str) -> Result<()> {
-        if spec.wants(path) {
-            write_atomic(path, text.as_bytes())?;
-            self.0.push(path.to_path_buf());
-        }
-        Ok(())
-    }
-
-    /// Prints where each file went.
-    pub fn report(&self) {
-        report_written(&self.0);
-    }
 }
 
 /// Prints where each written file went.

@@ -2,11 +2,11 @@
 //! bounds of the paper's Table 1, as used, as derived from the chains, and as printed in the
 //! paper (for the conditions the paper has).
 
-use crate::reproduce::Written;
 use anyhow::Result;
 use feedfreq_bench_harness::spec::Spec;
 use feedfreq_kinematics::Condition;
 use feedfreq_kinematics::boundary::{self, Derived, MeasureSettings, Table1Column};
+use feedfreq_report::output::Writer;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -16,7 +16,7 @@ struct Row {
     paper: Option<&'static Table1Column>,
 }
 
-pub fn run(spec: &Spec, out_dir: &Path, written: &mut Written) -> Result<()> {
+pub fn run(spec: &Spec, out_dir: &Path, written: &mut Writer) -> Result<()> {
     let conditions = spec
         .conditions
         .iter()
@@ -49,12 +49,8 @@ pub fn run(spec: &Spec, out_dir: &Path, written: &mut Written) -> Result<()> {
     });
     let md = markdown(&rows);
     print!("{md}");
-    written.write(spec, &out_dir.join(format!("{}.md", spec.name)), &md)?;
-    written.write(
-        spec,
-        &out_dir.join(format!("{}.csv", spec.name)),
-        &csv(&rows),
-    )?;
+    written.write(&out_dir.join(format!("{}.md", spec.name)), &md)?;
+    written.write(&out_dir.join(format!("{}.csv", spec.name)), &csv(&rows))?;
     Ok(())
 }
 

@@ -2,15 +2,15 @@
 //! space of the paper's Table 2 and the values each condition of the spec runs with, with where
 //! they come from.
 
-use crate::reproduce::Written;
 use anyhow::Result;
 use feedfreq_bench_harness::spec::Spec;
 use feedfreq_hpo::Distribution;
+use feedfreq_report::output::Writer;
 use feedfreq_tuning::table2_space;
 use std::fmt::Write as _;
 use std::path::Path;
 
-pub fn run(spec: &Spec, out_dir: &Path, written: &mut Written) -> Result<()> {
+pub fn run(spec: &Spec, out_dir: &Path, written: &mut Writer) -> Result<()> {
     let mut s = String::from(
         "# Table 2: search space (actor and critic network parameters separately)\n\n| hyperparameter | range |\n|---|---|\n",
     );
@@ -74,7 +74,7 @@ pub fn run(spec: &Spec, out_dir: &Path, written: &mut Written) -> Result<()> {
         );
     }
     print!("{s}");
-    written.write(spec, &out_dir.join(format!("{}.md", spec.name)), &s)?;
-    written.write(spec, &out_dir.join(format!("{}.csv", spec.name)), &csv)?;
+    written.write(&out_dir.join(format!("{}.md", spec.name)), &s)?;
+    written.write(&out_dir.join(format!("{}.csv", spec.name)), &csv)?;
     Ok(())
 }

@@ -6,12 +6,13 @@
 //! but, as in the paper, not part of the curves).
 
 use crate::conclusions;
+use crate::output::Writer;
 use crate::plot::{self, CurveSeries, ThresholdSeries};
 use feedfreq_bench_harness::export;
 use feedfreq_bench_harness::grid::{RunKey, expand};
 use feedfreq_bench_harness::runner::run_hash;
-use feedfreq_bench_harness::spec::{Format, Kind, Spec, axis_note, axis_title};
-use feedfreq_bench_harness::store::{RunRecord, Store, StoreError, write_atomic};
+use feedfreq_bench_harness::spec::{Kind, Spec, axis_note, axis_title};
+use feedfreq_bench_harness::store::{RunRecord, Store, StoreError};
 use feedfreq_stats::{
     Curve, EffectTable, Group, MeanCurve, Outcome, RobustConfig, RobustTable, StatsError, Summary,
     Threshold, divergence, rank_sum, thresholded,
@@ -242,31 +243,22 @@ fn conclusions_across_sets(
     out
 }
 
-/// Files an analysis wrote.
+/// What an analysis wrote and computed.
 #[derive(Debug, Default)]
 pub struct Outputs {
-    pub files: Vec<PathBuf>,
+    /// The files, through the one writer of the spec's formats.
+    pub written: Writer,
     /// The effect table, for kinds that have one.
     pub table: Option<EffectTable>,
     /// The effect table as `<spec>.md` holds it (with the step axis' note), for printing.
     pub table_markdown: Option<String>,
     /// The effect table against the paper's Table 3, when they share rows.
     pub comparison: Option<crate::paper::PaperComparison>,
-    /// The spec's `outputs`: files of other formats are not written.
-    wanted: Vec<Format>,
 }
 
 impl Outputs {
-    fn wants(&self, path: &Path) -> bool {
-        Format::selects(&self.wanted, path)
-    }
-
     fn write(&mut self, path: PathBuf, text: &str) -> Result<(), AnalysisError> {
-        if self.wants(&path) {
-            write_atomic(&path, text.as_bytes())?;
-            self.files.push(path);
-        }
-        Ok(())
+        Ok(self.written.write(&path, text)?)
     }
 
     fn plot(
@@ -274,11 +266,8 @@ impl Outputs {
         path: PathBuf,
         draw: impl FnOnce(&Path) -> Result<(), String>,
     ) -> Result<(), AnalysisError> {
-        if self.wants(&path) {
-            draw(&path).map_err(AnalysisError::Plot)?;
-            self.files.push(path);
-        }
-        Ok(())
+        self.written
+            .draw(&path, |p| draw(p).map_err(AnalysisError::Plot))
     }
 }
 
@@ -388,7 +377,7 @@ fn analyse_runs(
     dir: PathBuf,
 ) -> Result<Outputs, AnalysisError> {
     let mut out = Outputs {
-        wanted: spec.outputs.clone(),
+        written: Writer::for_spec(spec),
         ..Outputs::default()
     };
     let mut curves_csv =

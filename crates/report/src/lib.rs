@@ -7,13 +7,15 @@
 //! (Markdown, CSV, LaTeX, SVG; [`analysis::analyse_partial`] for a grid still running);
 //! [`paper`] holds the paper's published Table 3 as data and compares every effect table with
 //! it cell by cell; [`sets`] and [`conclusions`] read a grid across hyperparameter sets;
-//! [`plot`] draws the figures with plotters' SVG backend, which needs no system fonts.
+//! [`plot`] draws the figures with plotters' SVG backend, which needs no system fonts;
+//! [`output::Writer`] writes every file of a spec in the formats it asks for.
 //!
 //! Invariant: reporting never trains and never changes a stored run; the same folder of runs
 //! gives byte-identical outputs (no clock, no thread count, no map iteration order in them).
 
 pub mod analysis;
 pub mod conclusions;
+pub mod output;
 pub mod paper;
 pub mod plot;
 pub mod sets;
