@@ -11,7 +11,7 @@ use crate::plot::{self, CurveSeries, ThresholdSeries};
 use feedfreq_bench_harness::export;
 use feedfreq_bench_harness::grid::{RunKey, expand};
 use feedfreq_bench_harness::runner::run_hash;
-use feedfreq_bench_harness::spec::{Kind, Spec, axis_note, axis_title};
+use feedfreq_bench_harness::spec::{Kind, ScheduleEntry, Spec, axis_note, axis_title};
 use feedfreq_bench_harness::store::{RunRecord, Store, StoreError};
 use feedfreq_stats::{
     Curve, EffectTable, Group, MeanCurve, Outcome, RobustConfig, RobustTable, StatsError, Summary,
@@ -524,14 +524,7 @@ fn analyse_runs(
                         m.steps.last().copied().unwrap_or(f64::NAN)
                     );
                 }
-                let series: Vec<CurveSeries> = groups
-                    .iter()
-                    .zip(&means)
-                    .map(|(g, m)| CurveSeries {
-                        label: &g.label,
-                        curve: m,
-                    })
-                    .collect();
+                let series = curve_series(&groups, &means);
                 if spec
                     .thresholds
                     .get(&cr.condition)
@@ -647,6 +640,23 @@ fn analyse_runs(
     Ok(out)
 }
 
+/// Each group's mean curve under its label, for the evolution figures.
+fn curve_series<'a>(groups: &'a [Group], means: &'a [MeanCurve]) -> Vec<CurveSeries<'a>> {
+    groups
+        .iter()
+        .zip(means)
+        .map(|(g, m)| CurveSeries {
+            label: &g.label,
+            curve: m,
+        })
+        .collect()
+}
+
+/// A fixed L (the schedules that automatic ones are compared with).
+fn is_fixed(s: &ScheduleEntry) -> bool {
+    matches!(s.schedule, feedfreq_teacher::Schedule::Constant(_))
+}
+
 const AGAINST_BEST_HEADER: &str = "\nEach schedule that is not a fixed L against the best fixed L at each threshold: thresholded failure rates as in Table 3 (each agent's best failure rate up to the step where the first mean curve reaches the threshold; \"best\": over the whole run), the fixed L with the lowest mean as the baseline, two-sided rank-sum test. worse / better: p < 0.05.\n\n| condition | threshold (%) | best fixed L (mean %) | schedule | difference (points) | p | verdict |\n|---|---|---|---|---|---|---|\n";
 
 /// The rows of [`AGAINST_BEST_HEADER`]'s table for one condition: at each of its thresholds
@@ -657,11 +667,7 @@ fn against_best_fixed(
     condition: &str,
     groups: &[Group],
 ) -> Result<String, AnalysisError> {
-    let fixed: Vec<bool> = spec
-        .schedules
-        .iter()
-        .map(|s| matches!(s.schedule, feedfreq_teacher::Schedule::Constant(_)))
-        .collect();
+    let fixed: Vec<bool> = spec.schedules.iter().map(is_fixed).collect();
     let mut md = String::new();
     for threshold in Threshold::rows(&spec.thresholds[condition]) {
         let Outcome::Reached { per_group, .. } = thresholded(groups, 0, threshold)? else {
@@ -747,10 +753,7 @@ fn band_report(
         spec.scale.name(),
         band[0],
         band[1],
-        spec.schedules
-            .iter()
-            .filter(|s| matches!(s.schedule, feedfreq_teacher::Schedule::Constant(_)))
-            .count()
+        spec.schedules.iter().filter(|s| is_fixed(s)).count()
     );
     let middle = (band[0] + band[1]) / 2.0;
     let distance = |r: f64| {
@@ -766,7 +769,7 @@ fn band_report(
         let fixed: Vec<(&str, f64)> = spec
             .schedules
             .iter()
-            .filter(|s| matches!(s.schedule, feedfreq_teacher::Schedule::Constant(_)))
+            .filter(|s| is_fixed(s))
             .filter_map(|s| {
                 by_label
                     .iter()
@@ -977,14 +980,7 @@ fn figures(
             });
         }
     }
-    let series_a: Vec<CurveSeries> = groups
-        .iter()
-        .zip(&means)
-        .map(|(g, m)| CurveSeries {
-            label: &g.label,
-            curve: m,
-        })
-        .collect();
+    let series_a = curve_series(groups, &means);
     out.plot(dir.join(format!("{}-a-evolution.svg", spec.name)), |path| {
         plot::evolution(
             path,
