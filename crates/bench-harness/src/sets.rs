@@ -166,7 +166,7 @@ pub fn expand(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::spec::{Scale, Spec};
 
@@ -252,7 +252,7 @@ mod tests {
         );
     }
 
-    const SPEC: &str = r#"
+    pub(crate) const SPEC: &str = r#"
         name = "sets-test"
         kind = "effect-table"
         conditions = ["nao2", "kuka2"]

@@ -820,6 +820,57 @@ mod tests {
         );
     }
 
+    /// The spec hash is the canonical JSON of the resolved spec; every results folder and
+    /// archived record names it, so a change of how `Spec` is laid out in memory must not move
+    /// it. Pinned: the two archived specs' hashes as their records carry them
+    /// (`archive/<spec>/paper-1.jsonl.gz`), a sets spec and a spec with every training key.
+    #[test]
+    fn spec_hashes_stay_put() {
+        let shipped = |path: &str, scale| {
+            Spec::load(&root().join(path), scale, &root())
+                .unwrap()
+                .hash()
+        };
+        assert_eq!(
+            shipped(
+                "experiments/fidelity/fig-kuka7-descendant.toml",
+                Scale::Paper
+            ),
+            "492ec4bd48e2cfd0"
+        );
+        assert_eq!(
+            shipped("experiments/fig-auto-l.toml", Scale::Paper),
+            "6a1458c9dd5a1f21"
+        );
+        let sets = Spec::from_toml(
+            crate::sets::tests::SPEC,
+            "sets-test.toml",
+            Scale::Paper,
+            &root(),
+        )
+        .unwrap();
+        assert_eq!(sets.hash(), "2b9185a05c7a3c65");
+        let every_key = GOOD
+            .replace(
+                "epochs = 3",
+                "epochs = 3\ndataset_seed = 7\nsteps_max_counts = \"kept\"\n\
+                 [teacher]\nerror_rate = 0.1",
+            )
+            .replace(
+                "[quick]",
+                "[[schedules]]\nlabel = \"p\"\nproficiency = { low = 0.1, high = 0.9 }\n\
+                 [[schedules]]\nlabel = \"w\"\npieces = [[1, 0.0], [3, 0.5]]\n[quick]",
+            );
+        assert_eq!(
+            load(&every_key, Scale::Paper).unwrap().hash(),
+            "d8ddeceb7933ce42"
+        );
+        assert_eq!(
+            load(&every_key, Scale::Quick).unwrap().hash(),
+            "2a5ef9750a9513c4"
+        );
+    }
+
     #[test]
     fn outputs_default_to_all_and_are_checked() {
         let all = load(GOOD, Scale::Paper).unwrap();
