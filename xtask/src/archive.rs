@@ -4,7 +4,6 @@
 use crate::{paths, reproduce};
 use anyhow::{Context, Result, bail};
 use feedfreq_bench_harness::archive::{Archive, ArchivedRun};
-use feedfreq_bench_harness::grid::expand;
 use feedfreq_bench_harness::runner::{run_hash, verify_records};
 use feedfreq_bench_harness::spec::{Scale, Spec};
 use feedfreq_bench_harness::store::Store;
@@ -156,20 +155,20 @@ fn add(args: &AddArgs) -> Result<()> {
         );
     }
     let (mut new, mut known, mut missing) = (Vec::new(), 0, 0);
-    for key in expand(&spec) {
-        match store.check(&key, spec.epochs)? {
+    for key in spec.runs() {
+        match store.check(key, spec.epochs)? {
             None => missing += 1,
             Some(Err(why)) => bail!(
                 "{}: {why}; rerun `cargo xtask reproduce` (which sets such a file aside and \
                  retrains it) before archiving",
-                store.path(&key).display()
+                store.path(key).display()
             ),
             Some(Ok(())) => {
-                let hash = run_hash(&spec, &key);
+                let hash = run_hash(&spec, key);
                 if archive.contains(&hash) {
                     known += 1;
                 } else {
-                    let record = store.load(&key)?.expect("checked present");
+                    let record = store.load(key)?.expect("checked present");
                     new.push(ArchivedRun {
                         run_hash: hash,
                         record,

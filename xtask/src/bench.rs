@@ -204,10 +204,11 @@ fn independent_learners(
     n: usize,
     steps: u64,
 ) -> Result<f64> {
-    let condition = Condition::by_name(feedfreq_bench_harness::sets::task_of(&spec.conditions[0]))?;
+    let first = &spec.conditions[0];
+    let condition = Condition::by_name(first.task())?;
     let data = Datasets::generate(&condition, spec.dataset_seed);
     let configs = (1..=n as u64)
-        .map(|seed| timed_config(&condition, &spec.hyperparams[condition.name()], 0.5, seed))
+        .map(|seed| timed_config(&condition, &first.hyperparams, 0.5, seed))
         .collect::<Result<Vec<_>>>()?;
     let start = Instant::now();
     let trained = std::thread::scope(|scope| {
@@ -231,7 +232,7 @@ fn run_files(
     spec: &feedfreq_bench_harness::spec::Spec,
     store: &feedfreq_bench_harness::store::Store,
 ) -> Result<Vec<(PathBuf, Vec<u8>)>> {
-    feedfreq_bench_harness::grid::expand(spec)
+    spec.runs()
         .iter()
         .map(|key| {
             let rel = key.relative_path();

@@ -239,7 +239,7 @@ fn run_spec(
     let store = Store::open(results, &spec, args.fresh)?.with_archive(Arc::clone(archive));
     // Held until the analysis is written: a second process on this folder is refused.
     let _lock = store.lock(args.shard)?;
-    let runs = feedfreq_bench_harness::grid::expand(&spec).len();
+    let runs = spec.runs().len();
     eprintln!(
         "{} ({} scale): {} conditions x {} schedules x {} seeds = {runs} runs of {} epochs -> {}",
         spec.name,
@@ -292,10 +292,7 @@ fn run_spec(
         );
     }
     if args.shard.is_some() {
-        let missing = feedfreq_bench_harness::grid::expand(&spec)
-            .iter()
-            .filter(|k| !store.is_finished(k))
-            .count();
+        let missing = spec.runs().iter().filter(|k| !store.is_finished(k)).count();
         if missing > 0 {
             eprintln!("shard done; {missing} runs of other shards missing, analysis skipped");
             return Ok(());
@@ -322,7 +319,7 @@ fn provenance(spec: &Spec) -> String {
         .and_then(|o| String::from_utf8(o.stdout).ok())
         .map_or_else(|| "unknown (no git)".to_owned(), |c| c.trim().to_owned());
     let value = serde_json::json!({
-        "spec": spec,
+        "spec": spec.identity(),
         "spec_hash": spec.hash(),
         "numerics": feedfreq_bench_harness::NUMERICS_VERSION,
         "version": feedfreq_bench_harness::VERSION,
@@ -389,7 +386,7 @@ fn status(spec: &Spec, args: &ReproduceArgs, results: &Path, archive: &Arc<Archi
     }
     let (store, other) = Store::peek(results, spec)?;
     let store = store.with_archive(Arc::clone(archive));
-    let mut runs = feedfreq_bench_harness::grid::expand(spec);
+    let mut runs = spec.runs().to_vec();
     if let Some(shard) = args.shard {
         runs = shard.select(&runs);
     }

@@ -20,7 +20,7 @@ pub fn run(spec: &Spec, out_dir: &Path, written: &mut Writer) -> Result<()> {
     let conditions = spec
         .conditions
         .iter()
-        .map(|c| Condition::by_name(c))
+        .map(|c| Condition::by_name(&c.name))
         .collect::<Result<Vec<_>, _>>()?;
     eprintln!(
         "measuring the reachable sets of {} conditions ...",

@@ -43,9 +43,9 @@ pub fn run(spec: &Spec, out_dir: &Path, written: &mut Writer) -> Result<()> {
             .collect::<Vec<_>>()
             .join("-")
     };
-    for c in &spec.conditions {
-        let h = &spec.hyperparams[c];
-        let file = spec.hyperparam_files[c].display().to_string();
+    for plan in &spec.conditions {
+        let (c, h) = (&plan.name, &plan.hyperparams);
+        let file = plan.hyperparam_file.display().to_string();
         let values = [
             h.actor_learning_rate,
             h.critic_learning_rate,

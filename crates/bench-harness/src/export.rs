@@ -49,10 +49,11 @@ pub fn runs_csv<'a>(
             schedule,
             seed,
         } = &record.key;
+        let schedule = schedule.label();
         let base = |epoch, steps, rate, error, length| RunRow {
             spec,
             condition,
-            schedule,
+            schedule: &schedule,
             seed: *seed,
             run_hash: &hash,
             epoch,

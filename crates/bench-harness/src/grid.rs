@@ -1,16 +1,121 @@
 //! The grid of a spec: one independent run per (condition, schedule, seed), in a fixed order,
 //! and its deterministic slices for cluster job arrays.
 
-use crate::spec::Spec;
+use crate::spec::{ConditionPlan, ScheduleEntry};
+use feedfreq_teacher::AskLikelihood;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
+
+/// Which schedule of a grid a run follows: a fixed L of `ask_likelihoods`, or one of the
+/// spec's `[[schedules]]` by its label. Written — in run records, folder names, tables — as its
+/// label (`0.5`, `adaptive`), which is also what it compares and orders by; a spec refuses a
+/// named schedule whose label reads as a number, so a label names one key.
+#[derive(Clone, Debug)]
+pub enum ScheduleKey {
+    Fixed(AskLikelihood),
+    Named(String),
+}
+
+impl ScheduleKey {
+    /// The key a label names: a fixed L where the label is an L as labels write one (`0`,
+    /// `0.5`, `0.99`), else a named schedule.
+    pub fn parse(label: &str) -> ScheduleKey {
+        label
+            .parse::<f64>()
+            .ok()
+            .and_then(|v| AskLikelihood::new(v).ok())
+            .filter(|l| l.to_string() == label)
+            .map_or_else(|| ScheduleKey::Named(label.to_owned()), ScheduleKey::Fixed)
+    }
+
+    /// The fixed L, for a fixed-L key.
+    pub fn fixed(&self) -> Option<AskLikelihood> {
+        match self {
+            ScheduleKey::Fixed(l) => Some(*l),
+            ScheduleKey::Named(_) => None,
+        }
+    }
+
+    pub fn label(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl std::fmt::Display for ScheduleKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ScheduleKey::Fixed(l) => write!(f, "{l}"),
+            ScheduleKey::Named(label) => f.write_str(label),
+        }
+    }
+}
+
+impl PartialEq for ScheduleKey {
+    fn eq(&self, other: &ScheduleKey) -> bool {
+        self.cmp(other).is_eq()
+    }
+}
+
+impl Eq for ScheduleKey {}
+
+impl PartialOrd for ScheduleKey {
+    fn partial_cmp(&self, other: &ScheduleKey) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for ScheduleKey {
+    /// By label, as run keys were ordered when the schedule was a label string.
+    fn cmp(&self, other: &ScheduleKey) -> std::cmp::Ordering {
+        match (self, other) {
+            (ScheduleKey::Named(a), ScheduleKey::Named(b)) => a.cmp(b),
+            _ => self.label().cmp(&other.label()),
+        }
+    }
+}
+
+impl std::hash::Hash for ScheduleKey {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.label().hash(state);
+    }
+}
+
+impl From<&str> for ScheduleKey {
+    fn from(label: &str) -> ScheduleKey {
+        ScheduleKey::parse(label)
+    }
+}
+
+impl From<String> for ScheduleKey {
+    fn from(label: String) -> ScheduleKey {
+        ScheduleKey::parse(&label)
+    }
+}
+
+impl From<ScheduleKey> for String {
+    fn from(key: ScheduleKey) -> String {
+        key.label()
+    }
+}
+
+impl Serialize for ScheduleKey {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> Deserialize<'de> for ScheduleKey {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<ScheduleKey, D::Error> {
+        String::deserialize(d).map(ScheduleKey::from)
+    }
+}
 
 /// Identifies one run of a grid.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct RunKey {
     pub condition: String,
-    /// Schedule label: `0.5` or a named schedule's label.
-    pub schedule: String,
+    /// Written as the schedule's label: `0.5` or a named schedule's label.
+    pub schedule: ScheduleKey,
     pub seed: u64,
 }
 
@@ -19,6 +124,7 @@ impl RunKey {
     pub fn relative_path(&self) -> PathBuf {
         let label: String = self
             .schedule
+            .label()
             .chars()
             .map(|c| {
                 if c.is_ascii_alphanumeric() || c == '.' || c == '-' {
@@ -44,15 +150,20 @@ impl std::fmt::Display for RunKey {
     }
 }
 
-/// Every run of `spec`: conditions in spec order, then schedules, then seeds 1..=seeds.
-pub fn expand(spec: &Spec) -> Vec<RunKey> {
+/// Every run of a plan: conditions in order, then schedules, then seeds 1..=seeds. Listed once,
+/// by [`Spec`](crate::spec::Spec) when it is resolved ([`Spec::runs`](crate::spec::Spec::runs)).
+pub(crate) fn expand(
+    conditions: &[ConditionPlan],
+    schedules: &[ScheduleEntry],
+    seeds: u32,
+) -> Vec<RunKey> {
     let mut runs = Vec::new();
-    for c in &spec.conditions {
-        for s in &spec.schedules {
-            for seed in 1..=u64::from(spec.seeds) {
+    for c in conditions {
+        for s in schedules {
+            for seed in 1..=u64::from(seeds) {
                 runs.push(RunKey {
-                    condition: c.clone(),
-                    schedule: s.label.clone(),
+                    condition: c.name.clone(),
+                    schedule: s.key.clone(),
                     seed,
                 });
             }
@@ -128,6 +239,32 @@ mod tests {
         for bad in ["3/3", "1", "a/b", "0/0"] {
             assert!(bad.parse::<Shard>().unwrap_err().contains("0 <= K < N"));
         }
+    }
+
+    #[test]
+    fn schedule_keys_read_and_write_as_their_labels() {
+        for (label, fixed) in [("0", Some(0.0)), ("0.5", Some(0.5)), ("0.99", Some(0.99))] {
+            let key = ScheduleKey::parse(label);
+            assert_eq!(key.fixed().map(f64::from), fixed, "{label}");
+            assert_eq!(key.label(), label);
+            assert_eq!(serde_json::to_string(&key).unwrap(), format!("\"{label}\""));
+            let back: ScheduleKey = serde_json::from_str(&format!("\"{label}\"")).unwrap();
+            assert_eq!(back, key);
+        }
+        // Not an L as labels write one, or not an L at all: a named schedule.
+        for label in ["adaptive", "0.50", "1", "-0.1", "proficiency"] {
+            let key = ScheduleKey::parse(label);
+            assert!(key.fixed().is_none(), "{label}");
+            assert_eq!(key.label(), label);
+        }
+        // Ordered as the label strings were.
+        let mut keys: Vec<ScheduleKey> = ["0.5", "adaptive", "0", "0.99", "0.1"]
+            .into_iter()
+            .map(ScheduleKey::parse)
+            .collect();
+        keys.sort();
+        let labels: Vec<String> = keys.iter().map(ScheduleKey::label).collect();
+        assert_eq!(labels, ["0", "0.1", "0.5", "0.99", "adaptive"]);
     }
 
     #[test]

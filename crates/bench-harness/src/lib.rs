@@ -2,10 +2,13 @@
 //! resumable runner → a result store of one file per run (and the committed run archive).
 //! Turning stored runs into tables and figures is `feedfreq-report`'s job.
 //!
-//! Data flow: [`spec::Spec::load`] checks a spec at a scale; [`grid::expand`] lists its runs
-//! (optionally one [`grid::Shard`]); [`runner::run_grid`] trains the pending ones on worker
-//! threads, longest first, and saves each through [`store::Store`] (atomic writes, spec hash,
-//! resume; [`runner::grid_status`]: what a grid would do, touching nothing). The paper's hyperparameter search (Table 2) is `feedfreq-tuning`; [`sets`] reads its trial logs.
+//! Data flow: [`spec::Spec::load`] checks a spec at a scale and resolves it into a plan — one
+//! [`spec::ConditionPlan`] per condition (or hyperparameter set), the schedules by
+//! [`grid::ScheduleKey`], and every run of the grid listed once ([`spec::Spec::runs`],
+//! optionally one [`grid::Shard`] of them); [`runner::run_grid`] trains the pending ones on
+//! worker threads, longest first, and saves each through [`store::Store`] (atomic writes, spec
+//! hash, resume; [`runner::grid_status`]: what a grid would do, touching nothing). The paper's
+//! hyperparameter search (Table 2) is `feedfreq-tuning`; [`sets`] reads its trial logs.
 //!
 //! Invariants: a run's file depends only on the spec, its key and the build (never on the
 //! thread count or on other runs); a store never mixes results of two spec hashes; finished

@@ -7,7 +7,7 @@
 //! already trained with the same run hash is copied instead of trained (`reuse`).
 
 use crate::archive::Archive;
-use crate::grid::{RunKey, Shard, expand};
+use crate::grid::{RunKey, ScheduleKey, Shard};
 use crate::spec::{Spec, fingerprint};
 use crate::store::{RunRecord, Store, StoreError, Validated};
 use feedfreq_cacla::{
@@ -67,16 +67,16 @@ pub enum GridError {
 /// The training configuration of one run.
 pub fn run_config(spec: &Spec, key: &RunKey) -> RunConfig {
     let schedule = spec
-        .schedules
-        .iter()
-        .find(|s| s.label == key.schedule)
+        .schedule(&key.schedule)
         .expect("keys come from the spec")
         .schedule
         .clone();
+    let plan = spec
+        .condition(&key.condition)
+        .expect("keys come from the spec");
     RunConfig {
-        condition: Condition::by_name(crate::sets::task_of(&key.condition))
-            .expect("checked by the spec"),
-        hyperparams: spec.hyperparams[&key.condition].clone(),
+        condition: Condition::by_name(plan.task()).expect("checked by the spec"),
+        hyperparams: plan.hyperparams.clone(),
         schedule,
         seed: key.seed,
         epochs: spec.epochs,
@@ -141,10 +141,10 @@ pub fn run_hash(spec: &Spec, key: &RunKey) -> String {
 }
 
 /// Where one condition and schedule of a grid stands.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct GroupStatus {
     pub condition: String,
-    pub schedule: String,
+    pub schedule: ScheduleKey,
     /// Saved in this spec's folder.
     pub finished: usize,
     /// Not in the folder, but saved by another spec under the same run hash: taken, not trained.
@@ -168,7 +168,10 @@ pub fn grid_status(store: &Store, stale: bool, spec: &Spec, runs: &[RunKey]) -> 
             groups.push(GroupStatus {
                 condition: key.condition.clone(),
                 schedule: key.schedule.clone(),
-                ..GroupStatus::default()
+                finished: 0,
+                shared: 0,
+                archived: 0,
+                to_train: 0,
             });
         }
         let g = groups.last_mut().expect("pushed above");
@@ -206,7 +209,7 @@ fn datasets_of<'a>(
 
 /// Runs every pending run of `spec` (or of its shard) and saves each as it finishes.
 pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<GridReport, GridError> {
-    let mut runs = expand(spec);
+    let mut runs = spec.runs().to_vec();
     if let Some(shard) = options.shard {
         runs = shard.select(&runs);
     }
@@ -338,9 +341,11 @@ pub struct Verification {
 /// ([`crate::archive::spread`]), and compares each with its record bit for bit (see
 /// [`verify_records`]); fewer than `n` if fewer are archived.
 pub fn verify_archived(spec: &Spec, archive: &Archive, n: usize, jobs: usize) -> Vec<Verification> {
-    let archived: Vec<RunKey> = expand(spec)
-        .into_iter()
+    let archived: Vec<RunKey> = spec
+        .runs()
+        .iter()
         .filter(|k| archive.contains(&run_hash(spec, k)))
+        .cloned()
         .collect();
     let picked = crate::archive::spread(&archived, n)
         .into_iter()
@@ -619,7 +624,7 @@ mod tests {
         let root = std::env::temp_dir().join(format!("feedfreq-status-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         let fig = spec("experiments/fig-nao2.toml");
-        let runs = expand(&fig);
+        let runs = fig.runs().to_vec();
         // Nothing there yet: peeking creates nothing, every run is to train.
         let (store, stale) = Store::peek(&root, &fig).unwrap();
         assert_eq!(stale, None);
@@ -663,7 +668,7 @@ mod tests {
         changed.epochs += 1;
         let (store, stale) = Store::peek(&root, &changed).unwrap();
         assert_eq!(stale.as_deref(), Some(fig.hash().as_str()));
-        let status = grid_status(&store, true, &changed, &expand(&changed));
+        let status = grid_status(&store, true, &changed, changed.runs());
         assert_eq!((status[0].finished, status[0].to_train), (0, 20));
         std::fs::remove_dir_all(&root).unwrap();
     }

@@ -280,8 +280,9 @@ pub(crate) mod tests {
     #[test]
     fn a_spec_trains_each_set_as_a_condition_of_its_own() {
         let spec = Spec::from_toml(SPEC, "sets-test.toml", Scale::Paper, &root()).unwrap();
+        let names = |s: &Spec| s.condition_names().map(str::to_owned).collect::<Vec<_>>();
         assert_eq!(
-            spec.conditions,
+            names(&spec),
             [
                 "nao2@trial28",
                 "nao2@trial30",
@@ -290,18 +291,25 @@ pub(crate) mod tests {
                 "kuka2"
             ]
         );
-        assert_eq!(spec.thresholds["nao2@again0"], [0.1]);
-        assert_eq!(spec.sets.len(), 4);
-        assert!(!spec.sets.contains_key("kuka2"));
-        assert_ne!(
-            spec.hyperparams["nao2@trial28"],
-            spec.hyperparams["nao2@again0"]
+        let plan = |label: &str| spec.condition(label).unwrap();
+        assert_eq!(plan("nao2@again0").thresholds, [0.1]);
+        assert_eq!(plan("nao2@again0").task(), "nao2");
+        assert_eq!(
+            spec.conditions.iter().filter(|c| c.set.is_some()).count(),
+            4
         );
-        assert!(spec.hyperparams.contains_key("kuka2"));
-        assert!(!spec.hyperparams.contains_key("nao2"));
+        assert!(plan("kuka2").set.is_none());
+        assert_ne!(
+            plan("nao2@trial28").hyperparams,
+            plan("nao2@again0").hyperparams
+        );
+        assert!(spec.condition("nao2").is_none());
+        // Every run trains a set label or a plain condition, never the condition of sets.
+        assert_eq!(spec.runs().len(), 5 * 2 * 2);
+        assert!(spec.runs().iter().all(|k| k.condition != "nao2"));
         // `[quick] sets = 2` keeps the first two of each condition's sets.
         let quick = Spec::from_toml(SPEC, "sets-test.toml", Scale::Quick, &root()).unwrap();
-        assert_eq!(quick.conditions, ["nao2@trial28", "nao2@trial30", "kuka2"]);
+        assert_eq!(names(&quick), ["nao2@trial28", "nao2@trial30", "kuka2"]);
         // Another set is another spec.
         let fewer = SPEC.replace("best = 3", "best = 2");
         let other = Spec::from_toml(&fewer, "sets-test.toml", Scale::Paper, &root()).unwrap();

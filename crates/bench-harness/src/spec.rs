@@ -8,6 +8,7 @@
 //! Two kinds train nothing (Tables 1 and 2): they name conditions (and, for Table 2, the
 //! hyperparameter files) and outputs only; grid keys in them are errors.
 
+use crate::grid::{RunKey, ScheduleKey};
 use crate::sets::{SetInfo, SetSource};
 use feedfreq_cacla::Hyperparams;
 use feedfreq_kinematics::Condition;
@@ -216,49 +217,126 @@ impl Scale {
 /// One entry of the schedule axis of the grid.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ScheduleEntry {
-    /// `0.5` for a constant L, the spec's label for a named schedule.
-    pub label: String,
+    /// A fixed L, or a named schedule by the spec's label (serialised as the label, under the
+    /// name it had in the spec hash before it was typed).
+    #[serde(rename = "label")]
+    pub key: ScheduleKey,
     pub schedule: Schedule,
 }
 
-/// A spec at one scale, checked, with its hyperparameters loaded.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+impl ScheduleEntry {
+    /// A fixed L (the schedules that automatic ones are compared with).
+    pub fn is_fixed(&self) -> bool {
+        self.key.fixed().is_some()
+    }
+}
+
+/// One condition of a spec's plan: the task its runs train, with what, and how its curves are
+/// read. A `[[hyperparam_sets]]` condition becomes one entry per set ([`crate::sets`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConditionPlan {
+    /// How runs, folders and tables name it: a condition (`nao2`) or a set label
+    /// (`nao2@trial28`).
+    pub name: String,
+    pub hyperparams: Hyperparams,
+    /// Where the hyperparameters were read from (a set's trial log).
+    pub hyperparam_file: PathBuf,
+    /// Failure-rate thresholds as fractions (empty for kinds without thresholds).
+    pub thresholds: Vec<f64>,
+    /// Where a set label's set comes from; `None` for a plain condition.
+    pub set: Option<SetInfo>,
+}
+
+impl ConditionPlan {
+    /// The task it trains: `nao2@trial28` → `nao2`.
+    pub fn task(&self) -> &str {
+        crate::sets::task_of(&self.name)
+    }
+}
+
+/// A spec at one scale, checked and resolved into a plan: per condition what it trains with,
+/// the schedules, and every run of the grid, listed once ([`Spec::runs`]).
+#[derive(Clone, Debug, PartialEq)]
 pub struct Spec {
     pub name: String,
     pub kind: Kind,
     pub description: String,
     pub scale: Scale,
-    pub conditions: Vec<String>,
+    /// In spec order (set labels where the spec names a condition's sets).
+    pub conditions: Vec<ConditionPlan>,
     pub schedules: Vec<ScheduleEntry>,
     pub seeds: u32,
     pub epochs: u32,
     pub dataset_seed: u64,
-    /// Thresholds as fractions, per condition.
-    pub thresholds: BTreeMap<String, Vec<f64>>,
-    pub hyperparams: BTreeMap<String, Hyperparams>,
-    /// Where each condition's hyperparameters were read from.
-    #[serde(skip)]
-    pub hyperparam_files: BTreeMap<String, PathBuf>,
-    /// The set labels among `conditions` and where their sets come from (empty without
-    /// `[[hyperparam_sets]]`). Not hashed itself: the labels and their hyperparameters are.
-    #[serde(skip)]
-    pub sets: BTreeMap<String, SetInfo>,
     /// Formats to write; not part of the hash (results do not depend on it).
-    #[serde(skip)]
     pub outputs: Vec<Format>,
     /// Analysis only, like `outputs`: not part of the hash.
-    #[serde(skip)]
     pub step_axis: StepCount,
     /// Training: part of the hash, but left out while it is the default so that results saved
     /// before the key existed keep their hashes.
-    #[serde(skip_serializing_if = "StepCount::is_default")]
     pub steps_max_counts: StepCount,
     /// Training, like `steps_max_counts`: in the hash only when not the paper's teacher.
-    #[serde(skip_serializing_if = "Imperfection::is_ideal")]
     pub teacher: Imperfection,
     /// Analysis only, like `outputs`: not part of the hash.
-    #[serde(skip)]
     pub complexity_band: Option<[f64; 2]>,
+    /// Every run: conditions in order, then schedules, then seeds (empty for kinds that train
+    /// nothing).
+    runs: Vec<RunKey>,
+}
+
+/// What a spec hash covers, laid out as the resolved spec was serialised when results were
+/// first stored (flat maps keyed by condition): every stored results folder and archived
+/// record names a hash of this JSON, so its shape is frozen (pinned by the test `spec_hashes_stay_put`).
+/// Outputs, the step axis and the complexity band are analysis only and left out; a set's
+/// provenance is covered by its label and hyperparameters. Also what an analysis' provenance
+/// file records as the spec.
+#[derive(Debug, Serialize)]
+pub struct SpecIdentity<'a> {
+    name: &'a str,
+    kind: Kind,
+    description: &'a str,
+    scale: Scale,
+    conditions: Vec<&'a str>,
+    schedules: &'a [ScheduleEntry],
+    seeds: u32,
+    epochs: u32,
+    dataset_seed: u64,
+    /// Every condition's thresholds for kinds that train, none for the others.
+    thresholds: BTreeMap<&'a str, &'a [f64]>,
+    hyperparams: BTreeMap<&'a str, &'a Hyperparams>,
+    #[serde(skip_serializing_if = "StepCount::is_default")]
+    steps_max_counts: StepCount,
+    #[serde(skip_serializing_if = "Imperfection::is_ideal")]
+    teacher: Imperfection,
+}
+
+impl<'a> SpecIdentity<'a> {
+    fn of(spec: &'a Spec) -> SpecIdentity<'a> {
+        let names = || spec.conditions.iter().map(|c| c.name.as_str());
+        SpecIdentity {
+            name: &spec.name,
+            kind: spec.kind,
+            description: &spec.description,
+            scale: spec.scale,
+            conditions: names().collect(),
+            schedules: &spec.schedules,
+            seeds: spec.seeds,
+            epochs: spec.epochs,
+            dataset_seed: spec.dataset_seed,
+            thresholds: if spec.kind.trains() {
+                names()
+                    .zip(spec.conditions.iter().map(|c| &c.thresholds[..]))
+                    .collect()
+            } else {
+                BTreeMap::new()
+            },
+            hyperparams: names()
+                .zip(spec.conditions.iter().map(|c| &c.hyperparams))
+                .collect(),
+            steps_max_counts: spec.steps_max_counts,
+            teacher: spec.teacher,
+        }
+    }
 }
 
 /// The grid part of a spec (empty for kinds that train nothing).
@@ -350,7 +428,7 @@ impl SpecFile {
             let schedule = Schedule::constant(l)
                 .map_err(|e| err(format!("ask_likelihoods[{i}] = {l}: {e}")))?;
             schedules.push(ScheduleEntry {
-                label: AskLikelihood::new(l).expect("checked").to_string(),
+                key: ScheduleKey::Fixed(AskLikelihood::new(l).expect("checked")),
                 schedule,
             });
         }
@@ -376,8 +454,15 @@ impl SpecFile {
                     )));
                 }
             };
+            if s.label.trim().parse::<f64>().is_ok() {
+                return Err(err(format!(
+                    "schedules[{i}].label = \"{}\": a named schedule's label must not be a \
+                     number (it would read as a fixed L); give fixed L in ask_likelihoods",
+                    s.label
+                )));
+            }
             schedules.push(ScheduleEntry {
-                label: s.label.clone(),
+                key: ScheduleKey::Named(s.label.clone()),
                 schedule,
             });
         }
@@ -386,7 +471,7 @@ impl SpecFile {
                 "no schedules: give ask_likelihoods = [...] or [[schedules]]".into(),
             ));
         }
-        let mut labels: Vec<&str> = schedules.iter().map(|s| s.label.as_str()).collect();
+        let mut labels: Vec<String> = schedules.iter().map(|s| s.key.label()).collect();
         labels.sort_unstable();
         if let Some(w) = labels.windows(2).find(|w| w[0] == w[1]) {
             return Err(err(format!("schedule `{}` appears twice", w[0])));
@@ -402,7 +487,7 @@ impl SpecFile {
             self.kind,
             Kind::EffectTable | Kind::Curves | Kind::Complexity
         );
-        if needs_baseline && schedules[0].label != "0" {
+        if needs_baseline && schedules[0].key.fixed() != Some(AskLikelihood::ZERO) {
             return Err(err(format!(
                 "ask_likelihoods = {ls:?}: a {:?} spec compares against L = 0, which must come first",
                 self.kind
@@ -437,9 +522,7 @@ impl SpecFile {
             epochs,
             thresholds,
         };
-        let mut spec = self.finish(file, root, scale, conditions, grid)?;
-        self.expand_sets(file, root, sets_kept, &mut spec)?;
-        Ok(spec)
+        self.finish(file, root, scale, conditions, grid, sets_kept)
     }
 
     /// The `[teacher]` table, checked.
@@ -451,7 +534,8 @@ impl SpecFile {
         Ok(self.teacher)
     }
 
-    /// The checked spec: hyperparameters loaded, outputs checked.
+    /// The checked spec: hyperparameters loaded into one plan entry per condition (or set),
+    /// outputs checked, the grid's runs listed.
     fn finish(
         &self,
         file: &str,
@@ -459,8 +543,11 @@ impl SpecFile {
         scale: Scale,
         conditions: Vec<String>,
         grid: Grid,
+        sets_kept: Option<usize>,
     ) -> Result<Spec, SpecError> {
-        let (hyperparams, hyperparam_files) = self.load_hyperparams(file, root, &conditions)?;
+        let conditions =
+            self.plan_conditions(file, root, &conditions, &grid.thresholds, sets_kept)?;
+        let runs = crate::grid::expand(&conditions, &grid.schedules, grid.seeds);
         Ok(Spec {
             name: self.name.clone(),
             kind: self.kind,
@@ -471,15 +558,12 @@ impl SpecFile {
             seeds: grid.seeds,
             epochs: grid.epochs,
             dataset_seed: self.dataset_seed,
-            thresholds: grid.thresholds,
-            hyperparams,
-            hyperparam_files,
-            sets: BTreeMap::new(),
             outputs: self.checked_outputs(file)?,
             step_axis: self.step_axis,
             steps_max_counts: self.steps_max_counts,
             teacher: self.checked_teacher(file)?,
             complexity_band: self.checked_band(file)?,
+            runs,
         })
     }
 
@@ -535,99 +619,83 @@ impl SpecFile {
                 ),
             });
         }
-        self.finish(file, root, scale, conditions, Grid::default())
+        self.finish(file, root, scale, conditions, Grid::default(), None)
     }
 
-    #[allow(clippy::type_complexity)]
-    fn load_hyperparams(
+    /// One plan entry per condition in order, each with its hyperparameters (its file, or
+    /// the default path) and its thresholds; a condition of `[[hyperparam_sets]]` is replaced
+    /// by its set labels (in source order; `kept` is the `[quick]` table's `sets`).
+    fn plan_conditions(
         &self,
         file: &str,
         root: &Path,
         conditions: &[String],
-    ) -> Result<(BTreeMap<String, Hyperparams>, BTreeMap<String, PathBuf>), SpecError> {
+        thresholds: &BTreeMap<String, Vec<f64>>,
+        kept: Option<usize>,
+    ) -> Result<Vec<ConditionPlan>, SpecError> {
+        let err = |message: String| SpecError {
+            file: file.into(),
+            message,
+        };
         let tables = [
             ("hyperparams", self.hyperparams.keys().collect::<Vec<_>>()),
             ("hyperparam_sets", self.hyperparam_sets.keys().collect()),
         ];
         for (table, keys) in tables {
             if let Some(key) = keys.into_iter().find(|k| !self.conditions.contains(k)) {
-                return Err(SpecError {
-                    file: file.into(),
-                    message: format!(
-                        "`{key}` in [{table}] is not one of conditions = {:?}",
-                        self.conditions
-                    ),
-                });
+                return Err(err(format!(
+                    "`{key}` in [{table}] is not one of conditions = {:?}",
+                    self.conditions
+                )));
             }
         }
-        let (mut values, mut files) = (BTreeMap::new(), BTreeMap::new());
-        for c in conditions
-            .iter()
-            .filter(|c| !self.hyperparam_sets.contains_key(*c))
-        {
-            let path = match self.hyperparams.get(c) {
-                Some(p) if p.is_absolute() => p.clone(),
-                Some(p) => root.join(p),
-                None => default_hyperparams_path(root, c),
-            };
-            let hp = Hyperparams::load(&path).map_err(|e| SpecError {
-                file: file.into(),
-                message: format!("hyperparameters of {c}: {e}"),
-            })?;
-            values.insert(c.clone(), hp);
-            files.insert(c.clone(), path);
-        }
-        Ok((values, files))
-    }
-
-    /// Replaces each condition of `[[hyperparam_sets]]` by its set labels (in source order),
-    /// each with its set's hyperparameters and the condition's thresholds; `kept` is the
-    /// `[quick]` table's `sets`.
-    fn expand_sets(
-        &self,
-        file: &str,
-        root: &Path,
-        kept: Option<usize>,
-        spec: &mut Spec,
-    ) -> Result<(), SpecError> {
-        let err = |message: String| SpecError {
-            file: file.into(),
-            message,
-        };
         if self.quick.as_ref().and_then(|q| q.sets) == Some(0) {
             return Err(err("[quick] sets = 0: allowed is 1 or more".into()));
         }
-        let mut conditions = Vec::new();
-        for c in std::mem::take(&mut spec.conditions) {
-            let Some(sources) = self.hyperparam_sets.get(&c) else {
-                conditions.push(c);
+        let mut plan = Vec::new();
+        for c in conditions {
+            let thresholds = thresholds.get(c).cloned().unwrap_or_default();
+            let Some(sources) = self.hyperparam_sets.get(c) else {
+                let path = match self.hyperparams.get(c) {
+                    Some(p) if p.is_absolute() => p.clone(),
+                    Some(p) => root.join(p),
+                    None => default_hyperparams_path(root, c),
+                };
+                let hyperparams = Hyperparams::load(&path)
+                    .map_err(|e| err(format!("hyperparameters of {c}: {e}")))?;
+                plan.push(ConditionPlan {
+                    name: c.clone(),
+                    hyperparams,
+                    hyperparam_file: path,
+                    thresholds,
+                    set: None,
+                });
                 continue;
             };
-            if self.hyperparams.contains_key(&c) {
+            if self.hyperparams.contains_key(c) {
                 return Err(err(format!(
                     "{c} is in both [hyperparams] and [hyperparam_sets]: give one set file or \
                      sets from trial logs, not both"
                 )));
             }
-            let mut sets = crate::sets::expand(root, &c, sources).map_err(err)?;
+            let mut sets = crate::sets::expand(root, c, sources).map_err(err)?;
             if sets.is_empty() {
                 return Err(err(format!(
                     "[hyperparam_sets] gives {c} no sets (empty list)"
                 )));
             }
             sets.truncate(kept.unwrap_or(usize::MAX));
-            let thresholds = spec.thresholds.remove(&c).unwrap_or_default();
-            for (label, info, hp) in sets {
-                spec.hyperparam_files
-                    .insert(label.clone(), root.join(&info.log));
-                spec.hyperparams.insert(label.clone(), hp);
-                spec.thresholds.insert(label.clone(), thresholds.clone());
-                spec.sets.insert(label.clone(), info);
-                conditions.push(label);
+            for (label, info, hyperparams) in sets {
+                plan.push(ConditionPlan {
+                    name: label,
+                    hyperparams,
+                    hyperparam_file: root.join(&info.log),
+                    thresholds: thresholds.clone(),
+                    set: Some(info),
+                });
             }
         }
-        spec.conditions = conditions;
-        Ok(())
+        Ok(plan)
     }
 
     fn checked_outputs(&self, file: &str) -> Result<Vec<Format>, SpecError> {
@@ -661,10 +729,37 @@ impl Spec {
         Format::selects(&self.outputs, path)
     }
 
-    /// FNV-1a 64 of the resolved spec's canonical JSON (hyperparameter values included) and the
-    /// numerics version: results carry it so a changed spec is never mixed with old results.
+    /// FNV-1a 64 of the resolved spec's canonical JSON ([`SpecIdentity`]; hyperparameter
+    /// values included) and the numerics version: results carry it so a changed spec is never
+    /// mixed with old results.
     pub fn hash(&self) -> String {
-        fingerprint(&serde_json::to_string(self).expect("spec serialises"))
+        fingerprint(&serde_json::to_string(&self.identity()).expect("spec serialises"))
+    }
+
+    /// What the spec hash covers, to serialise ([`SpecIdentity`]).
+    pub fn identity(&self) -> SpecIdentity<'_> {
+        SpecIdentity::of(self)
+    }
+
+    /// Every run of the grid: conditions in spec order, then schedules, then seeds
+    /// 1..=seeds (the one listing; empty for kinds that train nothing).
+    pub fn runs(&self) -> &[RunKey] {
+        &self.runs
+    }
+
+    /// The plan entry of condition (or set label) `name`.
+    pub fn condition(&self, name: &str) -> Option<&ConditionPlan> {
+        self.conditions.iter().find(|c| c.name == name)
+    }
+
+    /// The conditions' (and set labels') names, in order.
+    pub fn condition_names(&self) -> impl Iterator<Item = &str> {
+        self.conditions.iter().map(|c| c.name.as_str())
+    }
+
+    /// The schedule a run key names.
+    pub fn schedule(&self, key: &ScheduleKey) -> Option<&ScheduleEntry> {
+        self.schedules.iter().find(|s| s.key == *key)
     }
 }
 
@@ -710,7 +805,18 @@ mod tests {
     fn scales_apply_the_reduction() {
         let paper = load(GOOD, Scale::Paper).unwrap();
         assert_eq!((paper.seeds, paper.epochs), (2, 3));
-        assert_eq!(paper.thresholds["nao2"], [0.1, 0.05]);
+        assert_eq!(paper.condition("nao2").unwrap().thresholds, [0.1, 0.05]);
+        // The grid, listed once: conditions, then schedules, then seeds.
+        let keys: Vec<String> = paper.runs().iter().map(|k| k.to_string()).collect();
+        assert_eq!(
+            keys,
+            [
+                "nao2 L=0 seed 1",
+                "nao2 L=0 seed 2",
+                "nao2 L=0.5 seed 1",
+                "nao2 L=0.5 seed 2"
+            ]
+        );
         let quick = load(GOOD, Scale::Quick).unwrap();
         assert_eq!((quick.seeds, quick.epochs), (1, 1));
         assert_ne!(paper.hash(), quick.hash());
@@ -775,13 +881,23 @@ mod tests {
                 "give exactly one of `pieces",
             ),
             ("", "give exactly one of `pieces"),
+            // `label = "a"` replaced below: a number would read as a fixed L.
+            (
+                "pieces = [[1, 0.5]]",
+                "schedules[0].label = \"0.5\": a named schedule's label must not be a number",
+            ),
             ("proficiency = { low = 0.0 }", "missing field `high`"),
             (
                 "proficiency = { low = 0.0, high = 0.5, rate = 2 }",
                 "unknown field `rate`",
             ),
         ] {
-            let e = load(&schedule(body), Scale::Paper).unwrap_err().to_string();
+            let text = if body == "pieces = [[1, 0.5]]" {
+                schedule(body).replace("label = \"a\"", "label = \"0.5\"")
+            } else {
+                schedule(body)
+            };
+            let e = load(&text, Scale::Paper).unwrap_err().to_string();
             assert!(
                 e.starts_with("t.toml") && e.contains(want),
                 "want `{want}` in: {e}"
@@ -809,7 +925,7 @@ mod tests {
         )
         .unwrap();
         let last = good.schedules.last().unwrap();
-        assert_eq!(last.label, "a");
+        assert_eq!(last.key, ScheduleKey::Named("a".into()));
         assert_eq!(last.schedule, Schedule::proficiency(0.1, 0.9).unwrap());
         let no_quick = GOOD.split("[quick]").next().unwrap().to_owned();
         assert!(
@@ -979,8 +1095,15 @@ mod tests {
             let spec = load(table, scale).unwrap();
             assert!(!spec.kind.trains());
             assert!(spec.schedules.is_empty());
-            assert_eq!(spec.hyperparams["kuka7"].critic.hidden.len(), 2);
-            assert!(spec.hyperparam_files["nao2"].ends_with("experiments/hyperparams/nao2.toml"));
+            assert!(spec.runs().is_empty());
+            let kuka7 = spec.condition("kuka7").unwrap();
+            assert_eq!(kuka7.hyperparams.critic.hidden.len(), 2);
+            assert!(
+                spec.condition("nao2")
+                    .unwrap()
+                    .hyperparam_file
+                    .ends_with("experiments/hyperparams/nao2.toml")
+            );
         }
         for key in ["seeds = 3", "steps_max_counts = \"kept\""] {
             let e = load(

@@ -1,0 +1,470 @@
+//! The `effect-table` and `curves` kinds: the paper's Table 3 (Results, "Effect of feedback
+//! frequency"): per condition and threshold, each L's thresholded failure rates against
+//! L = 0 by a two-sided rank-sum test; beside it the robust view (`<spec>-robust.*`), the late
+//! divergence per L, the comparison with the paper's published cells and, for `curves`, the
+//! condition's figures (a) and (b). Over `[[hyperparam_sets]]`, the analysis across sets.
+
+use super::{AnalysisError, ConditionRuns, Outputs, curve_series, plan};
+use crate::conclusions;
+use crate::paper::PaperComparison;
+use crate::plot::{self, ThresholdSeries};
+use crate::sets::{CellAcrossSets, SetsTable, cell_agreement, cell_agreement_markdown};
+use feedfreq_bench_harness::export::{self, ThresholdRow};
+use feedfreq_bench_harness::spec::{Kind, Spec, axis_note, axis_title};
+use feedfreq_stats::divergence::{self, GroupDivergence};
+use feedfreq_stats::{
+    EffectTable, Group, MeanCurve, Outcome, RobustConfig, RobustTable, Threshold, thresholded,
+};
+use std::path::Path;
+
+/// What an effect-table or curves spec computes, before anything is written.
+#[derive(Debug)]
+pub struct EffectAnalysis {
+    pub table: EffectTable,
+    pub robust: RobustTable,
+    /// The late divergence of every L, per condition.
+    pub divergence: Vec<(String, Vec<GroupDivergence>)>,
+    /// `curves` only: per condition what its figures (a) and (b) show.
+    pub figures: Vec<ConditionFigures>,
+    /// Against the paper's Table 3, when they share rows.
+    pub comparison: Option<PaperComparison>,
+    /// Over the spec's hyperparameter sets, if it has any.
+    pub sets: Option<SetsAnalysis>,
+}
+
+/// Figures (a) and (b) of one condition.
+#[derive(Debug)]
+pub struct ConditionFigures {
+    pub condition: String,
+    /// (a): each schedule's mean curve under its label.
+    pub curves: Vec<(String, MeanCurve)>,
+    /// (b): per threshold reached (in table order), one row per schedule.
+    pub thresholded: Vec<Vec<ThresholdRow>>,
+}
+
+/// The analysis across hyperparameter sets ([`crate::sets`]).
+#[derive(Debug)]
+pub struct SetsAnalysis {
+    pub table: SetsTable,
+    /// The baseline's label and, with more than one L, the highest L's.
+    pub baseline: String,
+    pub highest: Option<String>,
+    /// With more than one L: each of the paper's conclusions over each condition's sets.
+    pub conclusions: Option<Vec<conclusions::AcrossSets>>,
+    /// With more than one L and paper cells: each cell's share of agreeing sets.
+    pub cells: Option<Vec<CellAcrossSets>>,
+}
+
+pub fn compute(spec: &Spec, runs: &[ConditionRuns]) -> Result<EffectAnalysis, AnalysisError> {
+    let mut table = EffectTable::default();
+    let mut robust = RobustTable::default();
+    let mut late = Vec::new();
+    let mut figures = Vec::new();
+    let mut set_groups = Vec::new();
+    for cr in runs {
+        let groups = cr.curve_groups(spec.step_axis)?;
+        let plan = plan(spec, &cr.condition);
+        table.add_condition(&cr.condition, &groups, 0, &plan.thresholds)?;
+        robust.add_condition(
+            &cr.condition,
+            &groups,
+            0,
+            &plan.thresholds,
+            &RobustConfig::default(),
+        )?;
+        late.push((cr.condition.clone(), divergence::divergence(&groups, 0)?));
+        if spec.kind == Kind::Curves {
+            figures.push(condition_figures(&cr.condition, &plan.thresholds, &groups)?);
+        }
+        if plan.set.is_some() {
+            set_groups.push((cr.condition.clone(), groups));
+        }
+    }
+    let comparison = crate::paper::compare(&table);
+    let sets = if set_groups.is_empty() {
+        None
+    } else {
+        Some(sets_analysis(
+            spec,
+            &table,
+            &set_groups,
+            &late,
+            comparison.as_ref(),
+        )?)
+    };
+    Ok(EffectAnalysis {
+        table,
+        robust,
+        divergence: late,
+        figures,
+        comparison,
+        sets,
+    })
+}
+
+/// Writes every table and figure of `analysis` and keeps the effect table, its Markdown (as
+/// `<spec>.md` holds it, for printing) and the comparison in `out`.
+pub fn write(
+    spec: &Spec,
+    analysis: EffectAnalysis,
+    dir: &Path,
+    out: &mut Outputs,
+) -> Result<(), AnalysisError> {
+    let name = &spec.name;
+    for f in &analysis.figures {
+        draw_figures(spec, f, dir, out)?;
+    }
+    if spec.kind == Kind::Curves {
+        let bars: Vec<ThresholdRow> = analysis
+            .figures
+            .iter()
+            .flat_map(|f| f.thresholded.iter().flatten().cloned())
+            .collect();
+        out.write(
+            dir.join(format!("{name}-b-thresholded.csv")),
+            &export::thresholded_csv(&bars),
+        )?;
+    }
+    out.write(
+        dir.join(format!("{name}-robust.md")),
+        &analysis.robust.to_markdown(),
+    )?;
+    // A sweep over sets would draw one figure per set: its robust table has them all.
+    for c in spec.conditions.iter().filter(|c| c.set.is_none()) {
+        poi_figure(spec, &c.name, &analysis.robust, dir, out)?;
+    }
+    out.write(
+        dir.join(format!("{name}-robust.csv")),
+        &analysis.robust.to_csv(),
+    )?;
+    let table = &analysis.table;
+    let md = match axis_note(spec.step_axis) {
+        Some(note) => format!("{note}\n\n{}", table.to_markdown()),
+        None => table.to_markdown(),
+    };
+    out.write(dir.join(format!("{name}.md")), &md)?;
+    out.table_markdown = Some(md);
+    out.write(dir.join(format!("{name}.csv")), &table.to_csv())?;
+    out.write(dir.join(format!("{name}.tex")), &table.to_latex())?;
+    out.write(
+        dir.join(format!("{name}-divergence.md")),
+        &divergence::to_markdown(&analysis.divergence),
+    )?;
+    if let Some(cmp) = &analysis.comparison {
+        out.write(dir.join(format!("{name}-vs-paper.md")), &cmp.to_markdown())?;
+        let title = format!("{name} against the paper's Table 3");
+        out.plot(dir.join(format!("{name}-vs-paper.svg")), |path| {
+            plot::agreement(path, &title, cmp)
+        })?;
+    }
+    if let Some(sets) = &analysis.sets {
+        write_sets(spec, sets, dir, out)?;
+    }
+    out.comparison = analysis.comparison;
+    out.table = Some(analysis.table);
+    Ok(())
+}
+
+/// The sets table, the conclusions across sets and the paper cells' agreement across sets.
+fn sets_analysis(
+    spec: &Spec,
+    effects: &EffectTable,
+    set_groups: &[(String, Vec<Group>)],
+    late: &[(String, Vec<GroupDivergence>)],
+    comparison: Option<&PaperComparison>,
+) -> Result<SetsAnalysis, AnalysisError> {
+    let mut table = SetsTable::default();
+    for (label, groups) in set_groups {
+        let lates = &late
+            .iter()
+            .find(|(c, _)| c == label)
+            .expect("every condition has its divergence")
+            .1;
+        let set = plan(spec, label)
+            .set
+            .as_ref()
+            .expect("set groups are of set labels");
+        table.add(label, set, groups, lates, comparison)?;
+    }
+    let baseline = spec.schedules[0].key.label();
+    let highest = (spec.schedules.len() > 1)
+        .then(|| spec.schedules.last().expect("more than one").key.label());
+    let conclusions = highest
+        .is_some()
+        .then(|| conclusions_across_sets(&table, effects));
+    let cells = comparison
+        .filter(|_| highest.is_some())
+        .map(|cmp| PaperComparison {
+            rows: cmp
+                .rows
+                .iter()
+                .filter(|r| {
+                    spec.condition(&r.condition)
+                        .is_some_and(|c| c.set.is_some())
+                })
+                .cloned()
+                .collect(),
+        })
+        .filter(|only_sets| !only_sets.rows.is_empty())
+        .map(|only_sets| cell_agreement(&only_sets));
+    Ok(SetsAnalysis {
+        table,
+        baseline,
+        highest,
+        conclusions,
+        cells,
+    })
+}
+
+/// `<spec>-sets.md` / `.csv` (one row per set), `<spec>-sets-conclusions.*`,
+/// `<spec>-sets-cells.md` (each paper cell's share of agreeing sets) and
+/// `<spec>-sets-objective.svg` (the search's objective against the baseline's rise after the
+/// best).
+fn write_sets(
+    spec: &Spec,
+    sets: &SetsAnalysis,
+    dir: &Path,
+    out: &mut Outputs,
+) -> Result<(), AnalysisError> {
+    let name = &spec.name;
+    let table = &sets.table;
+    out.write(
+        dir.join(format!("{name}-sets.md")),
+        &table.to_markdown(&sets.baseline, sets.highest.as_deref()),
+    )?;
+    out.write(dir.join(format!("{name}-sets.csv")), &table.to_csv())?;
+    if let Some(across) = &sets.conclusions {
+        out.write(
+            dir.join(format!("{name}-sets-conclusions.md")),
+            &conclusions::to_markdown(across),
+        )?;
+        out.write(
+            dir.join(format!("{name}-sets-conclusions.csv")),
+            &conclusions::to_csv(across),
+        )?;
+    }
+    if let Some(cells) = &sets.cells {
+        out.write(
+            dir.join(format!("{name}-sets-cells.md")),
+            &cell_agreement_markdown(cells),
+        )?;
+    }
+    let series: Vec<plot::ScatterSeries> = table
+        .conditions()
+        .into_iter()
+        .map(|c| {
+            let rows = table.rows_of(c);
+            plot::ScatterSeries {
+                label: c.to_owned(),
+                points: rows
+                    .iter()
+                    .map(|r| (r.info.objective, 100.0 * r.baseline.rise.mean))
+                    .collect(),
+                marked: rows
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, r)| r.baseline.diverged > 0)
+                    .map(|(i, _)| i)
+                    .collect(),
+            }
+        })
+        .collect();
+    let title = format!(
+        "{name}: each set's search objective and late rise at L = {}",
+        sets.baseline
+    );
+    out.plot(dir.join(format!("{name}-sets-objective.svg")), |path| {
+        plot::scatter(
+            path,
+            &title,
+            "search objective (validation positioning error, goal radii)",
+            "mean rise after the best (percentage points)",
+            "a diverged agent",
+            &series,
+        )
+    })
+}
+
+/// Each of the paper's conclusions over the sets of each condition of `table`, every set's
+/// evidence its rows of `effects` and its late divergence.
+fn conclusions_across_sets(
+    table: &SetsTable,
+    effects: &EffectTable,
+) -> Vec<conclusions::AcrossSets> {
+    let mut out = Vec::new();
+    for cond in table.conditions() {
+        let evidence: Vec<conclusions::Evidence> = table
+            .rows_of(cond)
+            .into_iter()
+            .map(|r| conclusions::Evidence {
+                rows: effects
+                    .rows
+                    .iter()
+                    .filter(|row| row.condition == r.label)
+                    .cloned()
+                    .collect(),
+                divergence: Some(conclusions::DivergenceEvidence {
+                    baseline_agents: r.agents,
+                    baseline_diverged: r.baseline.diverged,
+                    early_best_then_diverged: r.early_best_then_diverged,
+                    highest: r.highest.as_ref().map(|h| (h.rise.n, h.diverged)),
+                }),
+            })
+            .collect();
+        out.extend(conclusions::across_sets(cond, &evidence));
+    }
+    out
+}
+
+/// The probability-of-improvement figure of one condition, `<spec>-poi-<condition>.svg`.
+fn poi_figure(
+    spec: &Spec,
+    condition: &str,
+    robust: &RobustTable,
+    dir: &Path,
+    out: &mut Outputs,
+) -> Result<(), AnalysisError> {
+    let cells: Vec<_> = robust
+        .cells
+        .iter()
+        .filter(|c| c.condition == condition)
+        .collect();
+    let labels: Vec<String> = spec
+        .schedules
+        .iter()
+        .skip(1)
+        .map(|s| s.key.label())
+        .collect();
+    let mut thresholds: Vec<&str> = Vec::new();
+    for c in &cells {
+        if !thresholds.contains(&c.threshold.as_str()) {
+            thresholds.push(&c.threshold);
+        }
+    }
+    let series: Vec<plot::PoiSeries> = thresholds
+        .iter()
+        .map(|t| plot::PoiSeries {
+            threshold: (*t).to_owned(),
+            intervals: labels
+                .iter()
+                .map(|l| {
+                    cells
+                        .iter()
+                        .find(|c| c.threshold == *t && &c.label == l)
+                        .map(|c| (c.poi.estimate, c.poi.low, c.poi.high))
+                })
+                .collect(),
+        })
+        .collect();
+    out.plot(
+        dir.join(format!("{}-poi-{condition}.svg", spec.name)),
+        |path| {
+            plot::probability_of_improvement(
+                path,
+                &format!("{condition}: probability of improvement over L = 0 (95 % CI)"),
+                &labels,
+                &series,
+            )
+        },
+    )
+}
+
+/// What figures (a) and (b) of one condition show: the mean curves, and at each threshold
+/// every schedule's mean best failure rate with its comparison against L = 0.
+fn condition_figures(
+    condition: &str,
+    thresholds: &[f64],
+    groups: &[Group],
+) -> Result<ConditionFigures, AnalysisError> {
+    let mut rows = Vec::new();
+    for threshold in Threshold::rows(thresholds) {
+        if let Outcome::Reached {
+            reference_steps,
+            comparisons,
+            per_group,
+            ..
+        } = thresholded(groups, 0, threshold)?
+        {
+            let mut rows_of_threshold = Vec::new();
+            let mut significance = vec![None];
+            significance.extend(comparisons.iter().map(|c| {
+                Some((
+                    c.test.p_value,
+                    c.test.p_value < 0.05 && c.mean_difference > 0.0,
+                ))
+            }));
+            for ((g, s), sig) in groups.iter().zip(&per_group).zip(&significance) {
+                rows_of_threshold.push(ThresholdRow {
+                    condition: condition.to_owned(),
+                    threshold: threshold.label(),
+                    reference_steps,
+                    schedule: g.label.clone(),
+                    mean_best_failure_rate: s.mean,
+                    sem: s.sem,
+                    p_value: sig.map(|(p, _)| p),
+                    detrimental: sig.map(|(_, d)| d),
+                });
+            }
+            rows.push(rows_of_threshold);
+        }
+    }
+    let curves = groups
+        .iter()
+        .map(|g| Ok((g.label.clone(), MeanCurve::of(&g.curves)?)))
+        .collect::<Result<_, AnalysisError>>()?;
+    Ok(ConditionFigures {
+        condition: condition.to_owned(),
+        curves,
+        thresholded: rows,
+    })
+}
+
+/// Draws figures (a) and (b) of one condition.
+fn draw_figures(
+    spec: &Spec,
+    f: &ConditionFigures,
+    dir: &Path,
+    out: &mut Outputs,
+) -> Result<(), AnalysisError> {
+    // Every threshold reached has one row per schedule (so a first row).
+    let per_threshold: Vec<(&ThresholdRow, &Vec<ThresholdRow>)> = f
+        .thresholded
+        .iter()
+        .filter_map(|rows| Some((rows.first()?, rows)))
+        .collect();
+    let markers: Vec<(String, f64)> = per_threshold
+        .iter()
+        .filter_map(|(first, _)| first.reference_steps.map(|s| (first.threshold.clone(), s)))
+        .collect();
+    let series_b: Vec<ThresholdSeries> = per_threshold
+        .iter()
+        .map(|(first, rows)| ThresholdSeries {
+            label: first.threshold.clone(),
+            mean: rows.iter().map(|r| r.mean_best_failure_rate).collect(),
+            sem: rows.iter().map(|r| r.sem).collect(),
+            significance: rows.iter().map(|r| r.p_value.zip(r.detrimental)).collect(),
+        })
+        .collect();
+    let series_a = curve_series(&f.curves);
+    out.plot(dir.join(format!("{}-a-evolution.svg", spec.name)), |path| {
+        plot::evolution(
+            path,
+            &format!("{}: failure-rate evolution", f.condition),
+            axis_title(spec.step_axis),
+            &series_a,
+            &markers,
+        )
+    })?;
+    let labels: Vec<String> = f.curves.iter().map(|(label, _)| label.clone()).collect();
+    out.plot(
+        dir.join(format!("{}-b-thresholded.svg", spec.name)),
+        |path| {
+            plot::thresholded(
+                path,
+                &format!("{}: time-thresholded failure rates", f.condition),
+                &labels,
+                &series_b,
+            )
+        },
+    )
+}
