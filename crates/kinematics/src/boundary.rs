@@ -1,5 +1,5 @@
-//! Episode bounds of Table 1 (Methods, "Episodes"), as the paper prints them and as they follow
-//! from the chains.
+//! Episode bounds of Table 1 (Methods, "Episodes") as they follow from the chains, by the
+//! paper's stated rules.
 //!
 //! * `Steps_min = Range_max / Action_max`, Action_max = π/10.
 //! * `Steps_max = 3 × Steps_min`, rounded up to the next ten.
@@ -8,73 +8,13 @@
 //!   see `docs/KINEMATICS.md`).
 //! * `N_train = 10 × G_min`, rounded to two significant digits.
 //!
-//! The experiments run with the paper's Steps_max and N_train ([`Table1Column`]); the derived values
-//! are reported beside them with the reason for each difference ([`Derived::remarks`]).
+//! The experiments run with the paper's Steps_max and N_train (the values of `Condition`); the
+//! paper's printed Table 1 and the reason for each difference from a derived value are
+//! reporting's (`feedfreq_report::paper::table1`).
 
 use crate::condition::{Condition, MAX_DISPLACEMENT};
 use crate::task_space::{ReachableMeasure, reachable_measure};
 use std::f64::consts::PI;
-
-/// One column of the paper's Table 1.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Table1Column {
-    pub condition: &'static str,
-    /// Goal zone radius in millimetres.
-    pub gzr_mm: f64,
-    pub steps_min: u32,
-    pub steps_max: u32,
-    pub g_min: u32,
-    pub n_train: u32,
-}
-
-/// Table 1 of the paper, in its column order.
-pub const PAPER_TABLE1: [Table1Column; 5] = [
-    Table1Column {
-        condition: "nao2",
-        gzr_mm: 17.5,
-        steps_min: 6,
-        steps_max: 20,
-        g_min: 22,
-        n_train: 220,
-    },
-    Table1Column {
-        condition: "nao4",
-        gzr_mm: 17.5,
-        steps_min: 13,
-        steps_max: 40,
-        g_min: 224,
-        n_train: 2200,
-    },
-    Table1Column {
-        condition: "kuka2",
-        gzr_mm: 150.0,
-        steps_min: 19,
-        steps_max: 60,
-        g_min: 38,
-        n_train: 380,
-    },
-    Table1Column {
-        condition: "kuka4",
-        gzr_mm: 150.0,
-        steps_min: 19,
-        steps_max: 60,
-        g_min: 261,
-        n_train: 2600,
-    },
-    Table1Column {
-        condition: "kuka7",
-        gzr_mm: 150.0,
-        steps_min: 19,
-        steps_max: 60,
-        g_min: 261,
-        n_train: 2600,
-    },
-];
-
-/// The paper's Table 1 column for a condition name, if it is one of the five.
-pub fn paper_row(condition: &str) -> Option<&'static Table1Column> {
-    PAPER_TABLE1.iter().find(|r| r.condition == condition)
-}
 
 /// How finely the reachable set is measured for G_min.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -169,80 +109,9 @@ pub fn derive(cond: &Condition, settings: MeasureSettings) -> Derived {
     }
 }
 
-impl Derived {
-    /// Why each derived value differs from the paper's, one sentence per difference.
-    pub fn remarks(&self, cond: &Condition, paper: &Table1Column) -> Vec<String> {
-        let mut out = Vec::new();
-        if self.steps_min != paper.steps_min {
-            let rounded = self.steps_min_exact.round() as u32;
-            out.push(if rounded == paper.steps_min {
-                format!(
-                    "Steps_min: {:.2} steps rounded to nearest gives the paper's {}; ceil gives {}",
-                    self.steps_min_exact, paper.steps_min, self.steps_min
-                )
-            } else {
-                format!(
-                    "Steps_min: the moving joints span {:.0} deg ({:.2} steps); the paper's {} matches \
-                     the arm's largest range (340 deg), not that of the moving joints",
-                    self.range_max.to_degrees(),
-                    self.steps_min_exact,
-                    paper.steps_min
-                )
-            });
-        }
-        if self.steps_max != paper.steps_max {
-            out.push(format!(
-                "Steps_max follows from Steps_min: 3 x {:.2} rounded up to ten is {}",
-                self.steps_min_exact, self.steps_max
-            ));
-        }
-        if self.g_min != paper.g_min {
-            let why = match (cond.name(), cond.task_dim()) {
-                ("kuka2", _) => {
-                    "the paper's 38 is reached only if A2 and A4 get +-170 deg instead of +-120 deg"
-                }
-                ("nao4", _) => {
-                    "the real NAO 4 DoF workspace is far larger than the paper's figure implies"
-                }
-                ("kuka4" | "kuka7", _) => {
-                    "the whole reach ball (r = 0.946 m about A2) would give 250.8; the joint limits \
-                     leave a void near the shoulder, and the paper's packing is not stated"
-                }
-                (_, 3) => "the paper's packing of the volume is not stated; this is volume / ball",
-                _ => "the paper's packing of the area is not stated; this is area / disc",
-            };
-            out.push(format!(
-                "G_min: measure {:.5} / zone {:.3e} = {:.1}; {why}",
-                self.measure.measure,
-                self.zone,
-                self.measure.measure / self.zone
-            ));
-        }
-        out
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn conditions_run_with_the_papers_table1_values() {
-        for (cond, row) in Condition::paper().iter().zip(&PAPER_TABLE1) {
-            assert_eq!(cond.name(), row.condition);
-            assert_eq!(cond.steps_max() as u32, row.steps_max);
-            assert_eq!(cond.n_train() as u32, row.n_train);
-            assert!((cond.goal_radius() * 1000.0 - row.gzr_mm).abs() < 1e-12);
-        }
-    }
-
-    #[test]
-    fn the_papers_own_columns_obey_the_stated_rules() {
-        for row in &PAPER_TABLE1 {
-            assert_eq!(steps_max_rule(f64::from(row.steps_min)), row.steps_max);
-            assert_eq!(n_train_rule(row.g_min), row.n_train, "{}", row.condition);
-        }
-    }
 
     #[test]
     fn rules_round_as_stated() {

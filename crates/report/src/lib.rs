@@ -5,8 +5,9 @@
 //! [`analysis::analyse`] dispatches on the spec's kind (curves and effect tables, schedules,
 //! relative complexity), computes with `feedfreq-stats` and writes the spec's outputs
 //! (Markdown, CSV, LaTeX, SVG; [`analysis::analyse_partial`] for a grid still running);
-//! [`paper`] holds the paper's published Table 3 as data and compares every effect table with
-//! it cell by cell; [`sets`] and [`conclusions`] read a grid across hyperparameter sets;
+//! [`paper`] holds the paper's published Tables 1–3 as data and compares every effect table with
+//! Table 3 cell by cell; [`episode_bounds`] and [`search_space`] render Tables 1 and 2 (the
+//! kinds that train nothing); [`sets`] and [`conclusions`] read a grid across hyperparameter sets;
 //! [`plot`] draws the figures with plotters' SVG backend, which needs no system fonts;
 //! [`output::Writer`] writes every file of a spec in the formats it asks for.
 //!
@@ -15,7 +16,9 @@
 
 pub mod analysis;
 pub mod conclusions;
+pub mod episode_bounds;
 pub mod output;
 pub mod paper;
 pub mod plot;
+pub mod search_space;
 pub mod sets;

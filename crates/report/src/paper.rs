@@ -1,4 +1,5 @@
-//! The paper's published results, and the comparison of ours with them.
+//! The paper's published tables as data, and the comparison of ours with them: Table 1's
+//! episode bounds in [`table1`], Table 2's search space in [`table2`], Table 3 here.
 //!
 //! [`TABLE3`] is Table 3 of Harnack et al. (2022) ("Effect Size for different values of L across
 //! robot tasks"; Results): per condition and failure-rate threshold, the difference of means of
@@ -7,6 +8,9 @@
 //! [`compare`] reads an effect table of ours against it, cell by cell, wherever both have the
 //! condition, threshold and L, so a table3, a `fig-<condition>` or any variant of them gets the
 //! comparison written next to it.
+
+pub mod table1;
+pub mod table2;
 
 use feedfreq_stats::effect_table::{Cell, EffectTable};
 use feedfreq_stats::threshold::Threshold;
