@@ -118,3 +118,66 @@ fn the_proficiency_schedule_trains_and_is_compared_with_fixed_l() {
         assert!(row.contains("proficiency: "), "{row}");
     }
 }
+
+/// `fig-advice-quality` and `fig-budget`: a sweep of teachers trains every L under each (L = 0,
+/// which consults no teacher, once for all of them), compares each L with L = 0 under the same
+/// teacher, and reads the cells across the teachers.
+#[test]
+fn teacher_sweeps_train_once_per_run_and_read_across_teachers() {
+    let scratch = Scratch::new("teachers");
+    let results = scratch.path().join("results");
+    let experiments = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+    // (spec, teachers, runs taken from other keys or specs, runs trained): 3 L x 3 seeds per
+    // teacher. fig-advice-quality trains L = 0's 3 runs once for its 5 teachers; fig-budget
+    // then takes all of its L = 0 runs and its paper's teacher's from fig-advice-quality.
+    for (spec, teachers, taken, trained) in [
+        ("fig-advice-quality", 5, 3 * 4, 3 + 5 * 6),
+        ("fig-budget", 9, 9 * 3 + 6, 8 * 6),
+    ] {
+        let path = experiments.join(format!("{spec}.toml"));
+        // A condition the grid does not have is refused, naming the ones it has.
+        let out = crate::common::xtask()
+            .args(["reproduce", path.to_str().unwrap(), "--scale", "quick"])
+            .arg("--results")
+            .arg(&results)
+            .args(["--condition", "nao4"])
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            stderr.contains("--condition nao4") && stderr.contains("nao2~ideal"),
+            "{stderr}"
+        );
+        let report = crate::common::reproduce_report(
+            &path,
+            &results,
+            &["--scale", "quick", "--condition", "nao2"],
+        );
+        assert_eq!(taken + trained, 9 * teachers);
+        assert_eq!(
+            crate::common::sources(&report),
+            (0, taken, 0, trained),
+            "{spec}: {report}"
+        );
+        let dir = results.join(spec).join("quick");
+        // Long format: every teacher, threshold (4 + best) and L > 0 (0.5, 0.99).
+        let mut reader = csv::Reader::from_path(dir.join(format!("{spec}-teachers.csv"))).unwrap();
+        let headers = reader.headers().unwrap().clone();
+        let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
+        let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+        assert_eq!(rows.len(), teachers as usize * 5 * 2, "{spec}");
+        let labels: std::collections::BTreeSet<&str> =
+            rows.iter().map(|r| &r[col("teacher")]).collect();
+        assert_eq!(labels.len(), teachers as usize);
+        assert!(labels.contains("ideal"));
+        assert!(rows.iter().all(|r| &r[col("condition")] == "nao2"));
+        assert!(dir.join(format!("{spec}-teachers-nao2.svg")).exists());
+        // Each teacher's entry is an effect-table condition of its own.
+        let table = std::fs::read_to_string(dir.join(format!("{spec}.csv"))).unwrap();
+        assert!(
+            table.lines().any(|l| l.starts_with("nao2~ideal,")),
+            "{table}"
+        );
+    }
+}

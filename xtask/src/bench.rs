@@ -104,6 +104,7 @@ fn grid(spec: &Path, jobs: &[usize], repeats: u32) -> Result<()> {
                 GridOptions {
                     jobs: n,
                     shard: None,
+                    conditions: Vec::new(),
                     progress: false,
                     log_every: None,
                     reuse: false,

@@ -27,6 +27,11 @@ pub struct ReproduceArgs {
     /// Run only slice K of N (0-based K), e.g. for a Slurm job array.
     #[arg(long)]
     shard: Option<Shard>,
+    /// Train only this condition's runs (repeatable): a condition of the spec, with all its
+    /// sets and teachers (`nao2`), or one plan entry (`nao2~wrong-0.1`, `nao2@trial28`). The
+    /// analysis waits until every run is there, as with `--shard`.
+    #[arg(long = "condition", value_name = "NAME")]
+    conditions: Vec<String>,
     /// Start afresh when the results folder holds results of a different spec (the old folder
     /// is kept under a new name).
     #[arg(long)]
@@ -257,6 +262,7 @@ fn run_spec(
         GridOptions {
             jobs: args.jobs,
             shard: args.shard,
+            conditions: args.conditions.clone(),
             progress,
             log_every: (!progress).then_some(std::time::Duration::from_secs(60)),
             reuse: !args.no_reuse,
@@ -291,10 +297,12 @@ fn run_spec(
             report.selected
         );
     }
-    if args.shard.is_some() {
+    if args.shard.is_some() || !args.conditions.is_empty() {
         let missing = spec.runs().iter().filter(|k| !store.is_finished(k)).count();
         if missing > 0 {
-            eprintln!("shard done; {missing} runs of other shards missing, analysis skipped");
+            eprintln!(
+                "selection done; {missing} runs of other shards or conditions missing, analysis skipped"
+            );
             return Ok(());
         }
     }
@@ -386,7 +394,8 @@ fn status(spec: &Spec, args: &ReproduceArgs, results: &Path, archive: &Arc<Archi
     }
     let (store, other) = Store::peek(results, spec)?;
     let store = store.with_archive(Arc::clone(archive));
-    let mut runs = spec.runs().to_vec();
+    let mut runs = feedfreq_bench_harness::grid::of_conditions(spec.runs(), &args.conditions)
+        .map_err(anyhow::Error::msg)?;
     if let Some(shard) = args.shard {
         runs = shard.select(&runs);
     }

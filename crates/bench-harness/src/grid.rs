@@ -208,6 +208,44 @@ impl Shard {
     }
 }
 
+/// The runs of `runs` that train one of `names` (all of them if `names` is empty): a name is
+/// a plan entry (`nao2~wrong-0.1`, `nao2@trial28`) or what entries start from — a condition
+/// with its sets or teachers (`nao2`, `nao2@trial28` for its teachers) — so that a session can
+/// train a grid condition by condition. Unknown names are an error naming the allowed ones.
+pub fn of_conditions(runs: &[RunKey], names: &[String]) -> Result<Vec<RunKey>, String> {
+    if names.is_empty() {
+        return Ok(runs.to_vec());
+    }
+    let selects = |name: &str, condition: &str| {
+        condition == name
+            || condition
+                .strip_prefix(name)
+                .is_some_and(|rest| rest.starts_with(['@', crate::spec::TEACHER_SEPARATOR]))
+    };
+    for name in names {
+        if !runs.iter().any(|k| selects(name, &k.condition)) {
+            let mut allowed: Vec<&str> = Vec::new();
+            for k in runs {
+                let task = crate::sets::task_of(&k.condition);
+                for n in [task, k.condition.as_str()] {
+                    if !allowed.contains(&n) {
+                        allowed.push(n);
+                    }
+                }
+            }
+            return Err(format!(
+                "--condition {name}: not a condition of this grid; allowed are {}",
+                allowed.join(", ")
+            ));
+        }
+    }
+    Ok(runs
+        .iter()
+        .filter(|k| names.iter().any(|n| selects(n, &k.condition)))
+        .cloned()
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -265,6 +303,43 @@ mod tests {
         keys.sort();
         let labels: Vec<String> = keys.iter().map(ScheduleKey::label).collect();
         assert_eq!(labels, ["0", "0.1", "0.5", "0.99", "adaptive"]);
+    }
+
+    #[test]
+    fn conditions_select_their_entries() {
+        let key = |c: &str| RunKey {
+            condition: c.into(),
+            schedule: "0".into(),
+            seed: 1,
+        };
+        let runs: Vec<RunKey> = [
+            "nao2~ideal",
+            "nao2~e0.1",
+            "nao2-hand~ideal",
+            "kuka2@trial3",
+            "kuka2",
+        ]
+        .into_iter()
+        .map(key)
+        .collect();
+        let pick = |names: &[&str]| {
+            let names: Vec<String> = names.iter().map(|n| (*n).to_owned()).collect();
+            of_conditions(&runs, &names)
+                .map(|r| r.into_iter().map(|k| k.condition).collect::<Vec<_>>())
+        };
+        assert_eq!(pick(&[]).unwrap().len(), 5);
+        assert_eq!(pick(&["nao2"]).unwrap(), ["nao2~ideal", "nao2~e0.1"]);
+        assert_eq!(
+            pick(&["nao2~e0.1", "kuka2"]).unwrap(),
+            ["nao2~e0.1", "kuka2@trial3", "kuka2"]
+        );
+        let e = pick(&["nao4"]).unwrap_err();
+        assert!(
+            e.contains(
+                "--condition nao4: not a condition of this grid; allowed are nao2, nao2~ideal"
+            ),
+            "{e}"
+        );
     }
 
     #[test]

@@ -23,11 +23,13 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct GridOptions {
     /// Worker threads (0: all cores).
     pub jobs: usize,
     pub shard: Option<Shard>,
+    /// Only the runs of these conditions ([`crate::grid::of_conditions`]; empty: all).
+    pub conditions: Vec<String>,
     /// Draw a progress bar on stderr.
     pub progress: bool,
     /// Without a bar (a batch job's log, CI), print a line on stderr when a run finishes, at
@@ -62,6 +64,8 @@ pub struct GridReport {
 pub enum GridError {
     #[error(transparent)]
     Store(#[from] StoreError),
+    #[error("{0}")]
+    Selection(String),
 }
 
 /// The training configuration of one run.
@@ -83,7 +87,7 @@ pub fn run_config(spec: &Spec, key: &RunKey) -> RunConfig {
         validation: false,
         learn: spec.kind != crate::spec::Kind::Complexity,
         steps_max_counts: spec.steps_max_counts,
-        teacher: spec.teacher,
+        teacher: plan.teacher,
         actor_budget: ActorBudget::PerStep(ACTOR_UPDATES_PER_STEP),
     }
 }
@@ -188,18 +192,18 @@ pub fn grid_status(store: &Store, stale: bool, spec: &Spec, runs: &[RunKey]) -> 
     groups
 }
 
-/// The datasets of every condition among `keys`, generated once each (shared read-only by
-/// the runs of a condition).
+/// The datasets of every task among `keys`, generated once each (shared read-only by the
+/// runs of a task, whatever set or teacher they train with), keyed by [`crate::sets::task_of`].
 fn datasets_of<'a>(
     spec: &Spec,
     keys: impl Iterator<Item = &'a RunKey>,
 ) -> BTreeMap<String, Datasets> {
     let mut datasets = BTreeMap::new();
     for key in keys {
-        datasets.entry(key.condition.clone()).or_insert_with(|| {
+        let task = crate::sets::task_of(&key.condition);
+        datasets.entry(task.to_owned()).or_insert_with(|| {
             Datasets::generate(
-                &Condition::by_name(crate::sets::task_of(&key.condition))
-                    .expect("checked by the spec"),
+                &Condition::by_name(task).expect("checked by the spec"),
                 spec.dataset_seed,
             )
         });
@@ -209,7 +213,8 @@ fn datasets_of<'a>(
 
 /// Runs every pending run of `spec` (or of its shard) and saves each as it finishes.
 pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<GridReport, GridError> {
-    let mut runs = spec.runs().to_vec();
+    let mut runs = crate::grid::of_conditions(spec.runs(), &options.conditions)
+        .map_err(GridError::Selection)?;
     if let Some(shard) = options.shard {
         runs = shard.select(&runs);
     }
@@ -217,8 +222,9 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
         selected: runs.len(),
         ..GridReport::default()
     };
-    // (key, run hash) of the runs to train.
-    let mut pending = Vec::new();
+    // (key, run hash) of the runs to train, and of those with the same hash as one of them.
+    let mut pending: Vec<(RunKey, String)> = Vec::new();
+    let mut twins: Vec<(RunKey, String)> = Vec::new();
     for key in runs {
         let hash = run_hash(spec, &key);
         if let Validated::MovedAside { path, reason } = store.validate(&key, spec.epochs)? {
@@ -235,6 +241,10 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
                 report.reused += 1;
             }
             store.adopt(&key, shared)?;
+        } else if options.reuse && pending.iter().any(|(_, h)| *h == hash) {
+            // The same run under another key (L = 0 under every teacher of a sweep, a set
+            // equal to another): trained once, then adopted like a shared run.
+            twins.push((key, hash));
         } else {
             pending.push((key, hash));
         }
@@ -249,12 +259,14 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
     // worker in the middle of the list.
     let cost = |k: &RunKey| {
         let c = Condition::by_name(crate::sets::task_of(&k.condition)).expect("checked");
-        datasets[&k.condition].train.len() * c.steps_max()
+        datasets[crate::sets::task_of(&k.condition)].train.len() * c.steps_max()
     };
     pending.sort_by_key(|(k, _)| std::cmp::Reverse(cost(k)));
     let episodes: u64 = pending
         .iter()
-        .map(|(k, _)| u64::from(spec.epochs) * datasets[&k.condition].train.len() as u64)
+        .map(|(k, _)| {
+            u64::from(spec.epochs) * datasets[crate::sets::task_of(&k.condition)].train.len() as u64
+        })
         .sum();
     let bar = progress_bar(episodes, options.progress);
     bar.set_message(format!("{} runs", pending.len()));
@@ -279,7 +291,7 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
                         spec,
                         store,
                         (key, hash),
-                        &datasets[&key.condition],
+                        &datasets[crate::sets::task_of(&key.condition)],
                         &bar,
                         &steps,
                         start,
@@ -303,6 +315,17 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
         match outcome {
             Ok(()) => report.completed += 1,
             Err(e) => report.failed.push((key, e)),
+        }
+    }
+    for (key, hash) in twins {
+        match store.shared(&hash)? {
+            Some(shared) => {
+                store.adopt(&key, shared)?;
+                report.reused += 1;
+            }
+            None => report
+                .failed
+                .push((key, "the run with the same hash failed".into())),
         }
     }
     report.steps = steps.load(Ordering::Relaxed);
@@ -370,7 +393,8 @@ pub fn verify_records(
     records.sort_by(|a, b| a.0.cmp(&b.0));
     let datasets = datasets_of(spec, records.iter().map(|(k, _)| k));
     let check = |(key, record): &(RunKey, &RunRecord)| {
-        let outcome = match train_run(spec, key, &datasets[&key.condition], |_| {}) {
+        let data = &datasets[crate::sets::task_of(&key.condition)];
+        let outcome = match train_run(spec, key, data, |_| {}) {
             Err(e) => Err(format!("training failed: {e}")),
             Ok((initial, epochs)) => first_difference(record, &initial, &epochs),
         };
@@ -580,9 +604,24 @@ mod tests {
             assert_eq!(run_hash(&charged, &key("0")), run_hash(&plain, &key("0")));
         }
         // An imperfect teacher is another run wherever it is consulted; at L = 0 it is not.
-        let noisy = spec("experiments/beyond/fig-nao2-advice-error-0.1.toml");
-        assert_ne!(run_hash(&noisy, &key("0.5")), run_hash(&plain, &key("0.5")));
-        assert_eq!(run_hash(&noisy, &key("0")), run_hash(&plain, &key("0")));
+        // The paper's teacher in a sweep of teachers is the plain condition's run.
+        let sweep = spec("experiments/fig-advice-quality.toml");
+        let entry = |teacher: &str, l: &str| RunKey {
+            condition: format!("nao2~{teacher}"),
+            ..key(l)
+        };
+        assert_eq!(
+            run_hash(&sweep, &entry("ideal", "0.5")),
+            run_hash(&plain, &key("0.5"))
+        );
+        let noisy = run_hash(&sweep, &entry("error-0.1", "0.5"));
+        assert_ne!(noisy, run_hash(&plain, &key("0.5")));
+        // Pinned: the hash the run had under the one-teacher spec fig-nao2-advice-error-0.1.
+        assert_eq!(noisy, "fcb52793eb5180c7");
+        assert_eq!(
+            run_hash(&sweep, &entry("error-0.1", "0")),
+            run_hash(&plain, &key("0"))
+        );
         // The residual critic gradient is another learner: its own runs, at every L.
         let residual = spec("experiments/fidelity/fig-nao2-residual-semi-set.toml");
         for l in ["0", "0.5"] {

@@ -21,9 +21,13 @@ use std::path::{Path, PathBuf};
 /// Separates a condition from its set in a set label.
 pub const SEPARATOR: char = '@';
 
-/// The task a condition or set label trains: `nao2@trial28` → `nao2`.
+/// The task a condition, set label or teacher entry trains: `nao2@trial28` → `nao2`,
+/// `nao2~wrong-0.1` → `nao2`.
 pub fn task_of(label: &str) -> &str {
-    label.split(SEPARATOR).next().unwrap_or(label)
+    label
+        .split([SEPARATOR, crate::spec::TEACHER_SEPARATOR])
+        .next()
+        .unwrap_or(label)
 }
 
 /// One `[[hyperparam_sets.<condition>]]` table: sets read from a trial log.

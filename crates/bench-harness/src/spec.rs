@@ -129,6 +129,36 @@ pub struct ProficiencyFile {
     pub high: f64,
 }
 
+/// One `[[teachers]]` table: a teacher of the sweep, `label` and the keys of `[teacher]`
+/// (`feedfreq_teacher::Imperfection`; none of them: the paper's teacher). Each condition `c`
+/// becomes one plan entry `c~<label>` per teacher, treated downstream as a condition of its
+/// own (as hyperparameter sets are); a teacher is part of a run's hash only where it is not
+/// the paper's and L > 0, so the paper's teacher's runs are the plain condition's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NamedTeacher {
+    pub label: String,
+    #[serde(default)]
+    pub error_rate: f64,
+    #[serde(default)]
+    pub correction_budget: Option<u64>,
+    #[serde(default)]
+    pub consultation_budget: Option<u64>,
+}
+
+impl NamedTeacher {
+    pub fn imperfection(&self) -> Imperfection {
+        Imperfection {
+            error_rate: self.error_rate,
+            correction_budget: self.correction_budget,
+            consultation_budget: self.consultation_budget,
+        }
+    }
+}
+
+/// Separates a condition from its teacher in a plan entry's name: `nao2~wrong-0.1`.
+pub const TEACHER_SEPARATOR: char = '~';
+
 /// The `[quick]` reduction; absent keys keep the spec's value.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -185,6 +215,10 @@ pub struct SpecFile {
     /// `feedfreq_teacher::Imperfection`); the paper's ideal teacher by default.
     #[serde(default)]
     pub teacher: Imperfection,
+    /// Teachers to sweep, instead of the one `[teacher]`: every condition is trained under
+    /// each (`[[teachers]]`; see [`NamedTeacher`]).
+    #[serde(default)]
+    pub teachers: Vec<NamedTeacher>,
     /// `schedules` kind: the band of relative task complexity from which the paper's heuristic
     /// picks an initial L (Discussion: about 0.78 to 0.95), read off `fig-complexity` of the same
     /// scale; analysis only.
@@ -245,6 +279,11 @@ pub struct ConditionPlan {
     pub thresholds: Vec<f64>,
     /// Where a set label's set comes from; `None` for a plain condition.
     pub set: Option<SetInfo>,
+    /// The teacher its runs train with: the spec's `[teacher]`, or one of its `[[teachers]]`.
+    pub teacher: Imperfection,
+    /// With `[[teachers]]`: the name without the teacher (`nao2`, `nao2@trial28`) and the
+    /// teacher's label.
+    pub teacher_of: Option<(String, String)>,
 }
 
 impl ConditionPlan {
@@ -308,6 +347,10 @@ pub struct SpecIdentity<'a> {
     steps_max_counts: StepCount,
     #[serde(skip_serializing_if = "Imperfection::is_ideal")]
     teacher: Imperfection,
+    /// With `[[teachers]]`, each entry's teacher (absent otherwise, so that earlier specs keep
+    /// their hashes).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    teachers: BTreeMap<&'a str, Imperfection>,
 }
 
 impl<'a> SpecIdentity<'a> {
@@ -335,6 +378,12 @@ impl<'a> SpecIdentity<'a> {
                 .collect(),
             steps_max_counts: spec.steps_max_counts,
             teacher: spec.teacher,
+            teachers: spec
+                .conditions
+                .iter()
+                .filter(|c| c.teacher_of.is_some())
+                .map(|c| (c.name.as_str(), c.teacher))
+                .collect(),
         }
     }
 }
@@ -525,6 +574,65 @@ impl SpecFile {
         self.finish(file, root, scale, conditions, grid, sets_kept)
     }
 
+    /// Each plan entry with its teacher: the `[teacher]` table's, or one entry per
+    /// `[[teachers]]` table (`<name>~<label>`, in teacher order within each condition).
+    fn with_teachers(
+        &self,
+        file: &str,
+        conditions: Vec<ConditionPlan>,
+    ) -> Result<Vec<ConditionPlan>, SpecError> {
+        let err = |message: String| SpecError {
+            file: file.into(),
+            message,
+        };
+        let teacher = self.checked_teacher(file)?;
+        if self.teachers.is_empty() {
+            return Ok(conditions
+                .into_iter()
+                .map(|c| ConditionPlan { teacher, ..c })
+                .collect());
+        }
+        if !teacher.is_ideal() {
+            return Err(err(
+                "[teacher] and [[teachers]] both given: give one teacher, or the teachers to sweep"
+                    .into(),
+            ));
+        }
+        let mut seen: Vec<&str> = Vec::new();
+        for (i, t) in self.teachers.iter().enumerate() {
+            let allowed = |c: char| c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_');
+            if t.label.is_empty() || !t.label.chars().all(allowed) {
+                return Err(err(format!(
+                    "teachers[{i}].label = \"{}\": allowed are letters, digits, '.', '-' and '_' \
+                     (at least one)",
+                    t.label
+                )));
+            }
+            if seen.contains(&t.label.as_str()) {
+                return Err(err(format!(
+                    "teachers[{i}]: label `{}` appears twice",
+                    t.label
+                )));
+            }
+            seen.push(&t.label);
+            t.imperfection()
+                .check()
+                .map_err(|m| err(format!("teachers[{i}] (`{}`): {m}", t.label)))?;
+        }
+        let mut plan = Vec::new();
+        for c in conditions {
+            for t in &self.teachers {
+                plan.push(ConditionPlan {
+                    name: format!("{}{TEACHER_SEPARATOR}{}", c.name, t.label),
+                    teacher: t.imperfection(),
+                    teacher_of: Some((c.name.clone(), t.label.clone())),
+                    ..c.clone()
+                });
+            }
+        }
+        Ok(plan)
+    }
+
     /// The `[teacher]` table, checked.
     fn checked_teacher(&self, file: &str) -> Result<Imperfection, SpecError> {
         self.teacher.check().map_err(|message| SpecError {
@@ -547,6 +655,7 @@ impl SpecFile {
     ) -> Result<Spec, SpecError> {
         let conditions =
             self.plan_conditions(file, root, &conditions, &grid.thresholds, sets_kept)?;
+        let conditions = self.with_teachers(file, conditions)?;
         let runs = crate::grid::expand(&conditions, &grid.schedules, grid.seeds);
         Ok(Spec {
             name: self.name.clone(),
@@ -607,6 +716,7 @@ impl SpecFile {
             ("step_axis", !self.step_axis.is_default()),
             ("steps_max_counts", !self.steps_max_counts.is_default()),
             ("teacher", !self.teacher.is_ideal()),
+            ("teachers", !self.teachers.is_empty()),
             ("hyperparam_sets", !self.hyperparam_sets.is_empty()),
         ];
         if let Some((key, _)) = unused.iter().find(|(_, given)| *given) {
@@ -669,6 +779,8 @@ impl SpecFile {
                     hyperparam_file: path,
                     thresholds,
                     set: None,
+                    teacher: Imperfection::default(),
+                    teacher_of: None,
                 });
                 continue;
             };
@@ -692,6 +804,8 @@ impl SpecFile {
                     hyperparam_file: root.join(&info.log),
                     thresholds: thresholds.clone(),
                     set: Some(info),
+                    teacher: Imperfection::default(),
+                    teacher_of: None,
                 });
             }
         }
@@ -988,6 +1102,71 @@ mod tests {
     }
 
     #[test]
+    fn teachers_sweep_each_condition_and_are_checked() {
+        let sweep = GOOD.replace(
+            "[quick]",
+            "[[teachers]]\nlabel = \"ideal\"\n[[teachers]]\nlabel = \"wrong-0.1\"\nerror_rate = 0.1\n\
+             [[teachers]]\nlabel = \"b100\"\ncorrection_budget = 100\n[quick]",
+        );
+        let spec = load(&sweep, Scale::Paper).unwrap();
+        let names: Vec<&str> = spec.condition_names().collect();
+        assert_eq!(names, ["nao2~ideal", "nao2~wrong-0.1", "nao2~b100"]);
+        let wrong = spec.condition("nao2~wrong-0.1").unwrap();
+        assert_eq!(wrong.teacher.error_rate, 0.1);
+        assert_eq!(wrong.task(), "nao2");
+        assert_eq!(
+            wrong.teacher_of,
+            Some(("nao2".to_owned(), "wrong-0.1".to_owned()))
+        );
+        assert_eq!(wrong.thresholds, [0.1, 0.05]);
+        assert!(spec.condition("nao2~ideal").unwrap().teacher.is_ideal());
+        assert_eq!(
+            spec.condition("nao2~b100")
+                .unwrap()
+                .teacher
+                .correction_budget,
+            Some(100)
+        );
+        assert_eq!(spec.runs().len(), 3 * 2 * 2);
+        // A teacher's settings are part of the spec.
+        let other = load(
+            &sweep.replace("error_rate = 0.1", "error_rate = 0.2"),
+            Scale::Paper,
+        );
+        assert_ne!(other.unwrap().hash(), spec.hash());
+        for (bad, want) in [
+            (
+                sweep.replace("label = \"b100\"", "label = \"ideal\""),
+                "teachers[2]: label `ideal` appears twice",
+            ),
+            (
+                sweep.replace("label = \"b100\"", "label = \"a b\""),
+                "teachers[2].label = \"a b\": allowed are letters",
+            ),
+            (
+                sweep.replace("error_rate = 0.1", "error_rate = 1.0"),
+                "teachers[1] (`wrong-0.1`): `error_rate` = 1: allowed is a probability in [0, 1)",
+            ),
+            (
+                sweep.replace("error_rate = 0.1", "error = 0.1"),
+                "unknown field `error`",
+            ),
+            (
+                sweep
+                    .replace("epochs = 3", "epochs = 3\n[teacher]\nerror_rate = 0.1\n[x]")
+                    .replace("[x]\n", ""),
+                "[teacher] and [[teachers]] both given",
+            ),
+        ] {
+            let e = load(&bad, Scale::Paper).unwrap_err().to_string();
+            assert!(
+                e.starts_with("t.toml: ") && e.contains(want),
+                "want `{want}` in: {e}"
+            );
+        }
+    }
+
+    #[test]
     fn outputs_default_to_all_and_are_checked() {
         let all = load(GOOD, Scale::Paper).unwrap();
         assert_eq!(all.outputs, Format::ALL);
@@ -1139,7 +1318,6 @@ mod tests {
             "steps-max",
             "other-sets",
             "fidelity",
-            "beyond",
             "sets",
         ] {
             for entry in std::fs::read_dir(root().join("experiments").join(dir)).unwrap() {

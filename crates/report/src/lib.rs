@@ -8,7 +8,7 @@
 //! [`paper`] holds the paper's published Tables 1–3 as data and compares every effect table with
 //! Table 3 cell by cell; [`episode_bounds`] and [`search_space`] render Tables 1 and 2 (the
 //! kinds that train nothing); [`sets`] and [`conclusions`] read a grid across hyperparameter sets;
-//! [`plot`] draws the figures with plotters' SVG backend, which needs no system fonts;
+//! [`teachers`] reads an effect table across a sweep of teachers; [`plot`] draws the figures with plotters' SVG backend, which needs no system fonts;
 //! [`output::Writer`] writes every file of a spec in the formats it asks for.
 //!
 //! Invariant: reporting never trains and never changes a stored run; the same folder of runs
@@ -22,3 +22,4 @@ pub mod paper;
 pub mod plot;
 pub mod search_space;
 pub mod sets;
+pub mod teachers;

@@ -700,3 +700,76 @@ pub fn probability_of_improvement(
     legend(&mut chart, SeriesLabelPosition::LowerRight).map_err(&e)?;
     root.present().map_err(&e)
 }
+
+/// One L's line across the teachers of a sweep: per teacher its difference of means against
+/// L = 0 (percentage points) and whether it is significant (`None`: threshold not reached).
+#[derive(Debug)]
+pub struct TeacherSeries {
+    pub label: String,
+    pub points: Vec<Option<(f64, bool)>>,
+}
+
+/// Effects against L = 0 across a sweep of teachers (categorical x axis in spec order), one
+/// line per L coloured as the paper's colour bar; filled circles: significant (p < 0.05).
+pub fn effect_by_teacher(
+    path: &Path,
+    title: &str,
+    teachers: &[String],
+    series: &[TeacherSeries],
+) -> PlotResult {
+    let e = err(path);
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let n = teachers.len();
+    let values = series
+        .iter()
+        .flat_map(|s| s.points.iter().flatten().map(|p| p.0));
+    let (low, high) = values.fold((0.0f64, 0.0f64), |(l, h), v| (l.min(v), h.max(v)));
+    let pad = ((high - low) * 0.08).max(0.5);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-0.5f64..n as f64 - 0.5, (low - pad)..(high + pad))
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc("teacher")
+        .y_desc("difference of means against L = 0 (points; > 0: worse)")
+        .x_labels(n)
+        .x_label_formatter(&|x| category_label(teachers, *x))
+        .draw()
+        .map_err(&e)?;
+    chart
+        .draw_series(LineSeries::new(
+            [(-0.5, 0.0), (n as f64 - 0.5, 0.0)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(&e)?;
+    for (j, s) in series.iter().enumerate() {
+        let c = colour(j, series.len());
+        let pts: Vec<(f64, f64, bool)> = s
+            .points
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| p.map(|(v, sig)| (i as f64, v, sig)))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(
+                pts.iter().map(|&(x, y, _)| (x, y)),
+                c.stroke_width(2),
+            ))
+            .map_err(&e)?
+            .label(format!("L = {}", s.label))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        chart
+            .draw_series(pts.iter().map(|&(x, y, sig)| {
+                let style = if sig { c.filled() } else { c.stroke_width(1) };
+                Circle::new((x, y), 5, style)
+            }))
+            .map_err(&e)?;
+    }
+    legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(&e)?;
+    root.present().map_err(&e)
+}

@@ -9,6 +9,7 @@ use crate::conclusions;
 use crate::paper::PaperComparison;
 use crate::plot::{self, ThresholdSeries};
 use crate::sets::{CellAcrossSets, SetsTable, cell_agreement, cell_agreement_markdown};
+use crate::teachers::TeacherSweep;
 use feedfreq_bench_harness::export::{self, ThresholdRow};
 use feedfreq_bench_harness::spec::{Kind, Spec, axis_note, axis_title};
 use feedfreq_stats::divergence::{self, GroupDivergence};
@@ -30,6 +31,8 @@ pub struct EffectAnalysis {
     pub comparison: Option<PaperComparison>,
     /// Over the spec's hyperparameter sets, if it has any.
     pub sets: Option<SetsAnalysis>,
+    /// Across the spec's `[[teachers]]`, if it sweeps teachers.
+    pub teachers: Option<TeacherSweep>,
 }
 
 /// Figures (a) and (b) of one condition.
@@ -92,7 +95,9 @@ pub fn compute(spec: &Spec, runs: &[ConditionRuns]) -> Result<EffectAnalysis, An
             comparison.as_ref(),
         )?)
     };
+    let teachers = crate::teachers::sweep(spec, &table);
     Ok(EffectAnalysis {
+        teachers,
         table,
         robust,
         divergence: late,
@@ -159,6 +164,25 @@ pub fn write(
     }
     if let Some(sets) = &analysis.sets {
         write_sets(spec, sets, dir, out)?;
+    }
+    if let Some(sweep) = &analysis.teachers {
+        out.write(
+            dir.join(format!("{name}-teachers.md")),
+            &sweep.to_markdown(),
+        )?;
+        out.write(dir.join(format!("{name}-teachers.csv")), &sweep.to_csv())?;
+        for condition in sweep.conditions() {
+            let (threshold, series) = sweep.series(condition);
+            let at = match threshold {
+                Threshold::Best => "best over the run".to_owned(),
+                t => format!("up to {} %", t.label()),
+            };
+            let title = format!("{condition}: each L against L = 0 per teacher ({at})");
+            out.plot(
+                dir.join(format!("{name}-teachers-{condition}.svg")),
+                |path| plot::effect_by_teacher(path, &title, &sweep.teachers, &series),
+            )?;
+        }
     }
     out.comparison = analysis.comparison;
     out.table = Some(analysis.table);
