@@ -6,6 +6,10 @@
 //! floating-point differences between platforms: each effect within ±2 percentage points, each
 //! reference step count within 5 %, each p-value within a factor of 10^0.5, the same rows, the
 //! same cells present, and the significance and detrimental markers exactly.
+//!
+//! On the real study: the paper-scale effect tables of the fully archived figures (`archive/`),
+//! analysed from their records (no training, seconds), compared byte for byte with
+//! `tests/golden/paper/` (exact: the records are the numbers; `cargo xtask bless` rewrites them).
 
 use crate::common::*;
 
@@ -72,5 +76,25 @@ fn effect_sizes_stay_in_their_bands() {
         }
         // The markers exactly: a significance flip inside the p band still fails.
         assert_eq!(g[6..], w[6..], "significance / detrimental markers: {row}");
+    }
+}
+
+/// The archived paper-scale specs whose effect tables are pinned (all of table3's conditions
+/// once they are archived).
+pub const PAPER_GOLDEN: [&str; 3] = ["fig-nao2", "fig-kuka2", "fig-nao4"];
+
+#[test]
+fn the_archived_study_gives_the_golden_paper_scale_tables() {
+    let scratch = Scratch::new("paper-golden");
+    for spec in PAPER_GOLDEN {
+        let path = root().join(format!("experiments/{spec}.toml"));
+        let report = reproduce_report(&path, scratch.path(), &["--jobs", "2"]);
+        let (_, _, archived, trained) = sources(&report);
+        assert_eq!((archived, trained), (220, 0), "{spec}: {report}");
+        let got = std::fs::read_to_string(scratch.path().join(format!("{spec}/paper/{spec}.csv")))
+            .unwrap();
+        let want =
+            std::fs::read_to_string(root().join(format!("tests/golden/paper/{spec}.csv"))).unwrap();
+        assert_eq!(got, want, "{spec}: the paper-scale effect table moved");
     }
 }

@@ -1,4 +1,5 @@
-//! `cargo xtask bless`: rerun the CI regression spec and rewrite its golden file. Never run
+//! `cargo xtask bless`: rerun the CI regression spec and the archived paper-scale figures and
+//! rewrite their golden files (`tests/golden/`). Never run
 //! automatically: a changed golden file is a reviewed change of the learner's behaviour.
 
 use crate::paths;
@@ -32,5 +33,23 @@ pub fn run() -> Result<()> {
     std::fs::create_dir_all(golden.parent().expect("has parent"))?;
     std::fs::copy(&produced, &golden).with_context(|| format!("copying {}", produced.display()))?;
     eprintln!("blessed {}", golden.display());
+    // The paper-scale tables of the archived figures (tests/regression.rs, PAPER_GOLDEN).
+    for spec in ["fig-nao2", "fig-kuka2", "fig-nao4"] {
+        let status = Command::new(std::env::current_exe()?)
+            .arg("reproduce")
+            .arg(root.join(format!("experiments/{spec}.toml")))
+            .arg("--results")
+            .arg(&results)
+            .status()?;
+        if !status.success() {
+            bail!("{spec} at paper scale failed; its golden file unchanged");
+        }
+        let produced = results.join(format!("{spec}/paper/{spec}.csv"));
+        let golden = root.join(format!("tests/golden/paper/{spec}.csv"));
+        std::fs::create_dir_all(golden.parent().expect("has parent"))?;
+        std::fs::copy(&produced, &golden)
+            .with_context(|| format!("copying {}", produced.display()))?;
+        eprintln!("blessed {}", golden.display());
+    }
     Ok(())
 }
