@@ -66,24 +66,33 @@ fn the_proficiency_schedule_trains_and_is_compared_with_fixed_l() {
         col("ask_likelihood"),
         col("train_failure_rate"),
     );
+    let validation = col("validation_failure_rate");
     let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
-    let mut checked = 0;
-    for pair in rows.windows(2) {
-        let (prev, this) = (&pair[0], &pair[1]);
-        if &this[schedule] != "proficiency" || &this[epoch] == "0" {
-            continue;
+    // The training signal reads the training episodes; the validation signal the greedy agent
+    // on the validation set, which only its runs evaluate.
+    for (label, signal) in [
+        ("proficiency", train),
+        ("proficiency-validation", validation),
+    ] {
+        let mut checked = 0;
+        for pair in rows.windows(2) {
+            let (prev, this) = (&pair[0], &pair[1]);
+            if &this[schedule] != label || &this[epoch] == "0" {
+                continue;
+            }
+            let got: f64 = this[l].parse().unwrap();
+            let want = if &this[epoch] == "1" {
+                0.0
+            } else {
+                0.99 * (1.0 - prev[signal].parse::<f64>().unwrap())
+            };
+            assert!((got - want).abs() < 1e-12, "{this:?}: L {got}, want {want}");
+            assert_eq!(this[validation].is_empty(), signal == train, "{this:?}");
+            checked += 1;
         }
-        let got: f64 = this[l].parse().unwrap();
-        let want = if &this[epoch] == "1" {
-            0.0
-        } else {
-            0.99 * (1.0 - prev[train].parse::<f64>().unwrap())
-        };
-        assert!((got - want).abs() < 1e-12, "{this:?}: L {got}, want {want}");
-        checked += 1;
+        // 2 conditions × 3 agents × 5 epochs.
+        assert_eq!(checked, 30, "{label}");
     }
-    // 2 conditions × 3 agents × 5 epochs.
-    assert_eq!(checked, 30);
     // The heuristic's L per condition comes from fig-complexity.csv: an L > 0 of the grid,
     // the one nearest the band's middle.
     let complexity =

@@ -78,13 +78,16 @@ pub fn run_config(spec: &Spec, key: &RunKey) -> RunConfig {
     let plan = spec
         .condition(&key.condition)
         .expect("keys come from the spec");
+    // Only a schedule that reads it evaluates the validation set (every other run keeps its
+    // hash and its cost).
+    let validation = schedule.reads_validation();
     RunConfig {
         condition: Condition::by_name(plan.task()).expect("checked by the spec"),
         hyperparams: plan.hyperparams.clone(),
         schedule,
         seed: key.seed,
         epochs: spec.epochs,
-        validation: false,
+        validation,
         learn: spec.kind != crate::spec::Kind::Complexity,
         steps_max_counts: spec.steps_max_counts,
         teacher: plan.teacher,

@@ -12,7 +12,7 @@ use crate::grid::{RunKey, ScheduleKey};
 use crate::sets::{SetInfo, SetSource};
 use feedfreq_cacla::Hyperparams;
 use feedfreq_kinematics::Condition;
-use feedfreq_teacher::{AskLikelihood, Imperfection, Schedule, StepCount};
+use feedfreq_teacher::{AskLikelihood, Imperfection, Schedule, Signal, StepCount};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -121,12 +121,17 @@ pub struct NamedSchedule {
     pub proficiency: Option<ProficiencyFile>,
 }
 
-/// `proficiency = { low = …, high = … }` of a named schedule.
+/// `proficiency = { low = …, high = …, signal = … }` of a named schedule; `signal` is
+/// `training` (the default: the previous epoch's training episodes, run with the teacher) or
+/// `validation` (the greedy agent on the validation set, without it; the runs then evaluate the
+/// validation set after every epoch).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProficiencyFile {
     pub low: f64,
     pub high: f64,
+    #[serde(default)]
+    pub signal: Signal,
 }
 
 /// One `[[teachers]]` table: a teacher of the sweep, `label` and the keys of `[teacher]`
@@ -489,12 +494,14 @@ impl SpecFile {
                         s.label
                     ))
                 })?,
-                (None, Some(p)) => Schedule::proficiency(p.low, p.high).map_err(|e| {
-                    err(format!(
-                        "schedules[{i}] (`{}`).proficiency = {{ low = {}, high = {} }}: {e}",
-                        s.label, p.low, p.high
-                    ))
-                })?,
+                (None, Some(p)) => Schedule::proficiency(p.low, p.high)
+                    .map_err(|e| {
+                        err(format!(
+                            "schedules[{i}] (`{}`).proficiency = {{ low = {}, high = {} }}: {e}",
+                            s.label, p.low, p.high
+                        ))
+                    })?
+                    .with_signal(p.signal),
                 _ => {
                     return Err(err(format!(
                         "schedules[{i}] (`{}`): give exactly one of `pieces = [[epoch, L], ...]` \
@@ -1069,8 +1076,8 @@ mod tests {
             "492ec4bd48e2cfd0"
         );
         assert_eq!(
-            shipped("experiments/fig-auto-l.toml", Scale::Paper),
-            "6a1458c9dd5a1f21"
+            shipped("experiments/fig-nao2.toml", Scale::Paper),
+            "95e98c4204ec325b"
         );
         let sets = Spec::from_toml(
             crate::sets::tests::SPEC,

@@ -191,6 +191,7 @@ pub struct Run<'d> {
     last_failure_rate: Option<f64>,
     /// Share of the last epoch's training episodes that missed their goal.
     last_train_failure_rate: Option<f64>,
+    last_validation_failure_rate: Option<f64>,
     work: WorkCounts,
     /// Total actor updates this run may take (`u64::MAX`: unlimited).
     actor_update_budget: u64,
@@ -205,6 +206,14 @@ impl<'d> Run<'d> {
         let cond = &config.condition;
         if data.train.is_empty() || data.test.is_empty() {
             return Err(TrainError::Config("empty training or test set".into()));
+        }
+        if config.schedule.reads_validation() && (!config.validation || data.validation.is_empty())
+        {
+            return Err(TrainError::Config(
+                "the schedule reads the validation set's failure rate: the run must evaluate a \
+                 non-empty validation set after every epoch (RunConfig::validation)"
+                    .into(),
+            ));
         }
         let interaction = Interaction::new(
             cond.clone(),
@@ -247,6 +256,7 @@ impl<'d> Run<'d> {
             consultations: 0,
             last_failure_rate: None,
             last_train_failure_rate: None,
+            last_validation_failure_rate: None,
             work: WorkCounts::default(),
             actor_update_budget,
             state: vec![0.0; sd],
@@ -393,6 +403,7 @@ impl<'d> Run<'d> {
             cumulative_steps: self.cumulative_steps,
             failure_rate: self.last_failure_rate,
             train_failure_rate: self.last_train_failure_rate,
+            validation_failure_rate: self.last_validation_failure_rate,
             consultations: self.consultations,
         });
         let data = self.data;
@@ -415,6 +426,7 @@ impl<'d> Run<'d> {
         self.last_failure_rate = Some(test.failure_rate);
         let n = data.train.len() as f64;
         self.last_train_failure_rate = Some(failures as f64 / n);
+        self.last_validation_failure_rate = validation.map(|v| v.failure_rate);
         let metrics = EpochMetrics {
             epoch: self.epoch,
             cumulative_steps: self.cumulative_steps,
@@ -476,6 +488,28 @@ mod tests {
             teacher: Imperfection::default(),
             actor_budget: ActorBudget::Unlimited,
         }
+    }
+
+    #[test]
+    fn a_validation_driven_schedule_needs_and_follows_the_validation_set() {
+        use feedfreq_teacher::{AskLikelihood, Signal};
+        let data = Datasets::generate(&Condition::nao2(), 0);
+        let mut c = config(0.0, 2, 3);
+        c.schedule = Schedule::proficiency(0.0, 0.9)
+            .unwrap()
+            .with_signal(Signal::Validation);
+        match Run::new(c.clone(), &data) {
+            Err(TrainError::Config(m)) => assert!(m.contains("validation set"), "{m}"),
+            other => panic!("accepted without a validation set: {:?}", other.is_ok()),
+        }
+        c.validation = true;
+        let mut run = Run::new(c, &data).unwrap();
+        let e1 = run.train_epoch(&mut |_| {}).unwrap();
+        let e2 = run.train_epoch(&mut |_| {}).unwrap();
+        assert_eq!(e1.ask_likelihood, 0.0);
+        let v = e1.validation_failure_rate.unwrap();
+        let want = AskLikelihood::new(0.9 * (1.0 - v)).unwrap().value();
+        assert_eq!(e2.ask_likelihood, want);
     }
 
     #[test]

@@ -226,6 +226,9 @@ impl Task {
                 cumulative_steps: self.cumulative_steps,
                 failure_rate: None,
                 train_failure_rate: self.last_train_failure_rate,
+                // The Python task has no validation set: its proficiency schedules read the
+                // training episodes.
+                validation_failure_rate: None,
                 consultations,
             });
             if self.order == GoalOrder::Shuffled {

@@ -81,6 +81,9 @@ pub struct Progress {
     /// in the first epoch): the agent's own signal, which a schedule may use without looking at
     /// the test set.
     pub train_failure_rate: Option<f64>,
+    /// The greedy agent's failure rate on the validation set after the previous epoch, without
+    /// a teacher (`None` unless the run evaluates the validation set).
+    pub validation_failure_rate: Option<f64>,
     /// Teacher consultations so far.
     pub consultations: u64,
 }
@@ -97,28 +100,68 @@ pub enum Schedule {
     Proficiency(Proficiency),
 }
 
-/// A schedule driven by the agent's own training episodes (beyond the paper; its Future Work
-/// asks for L adjusted during training, and its hand-made KUKA 2 DoF schedule raises L as the
-/// agent gets better): for epoch e,
+/// A schedule driven by the agent's own proficiency (beyond the paper; its Future Work asks
+/// for L adjusted during training, and its hand-made KUKA 2 DoF schedule raises L as the agent
+/// gets better): for epoch e,
 ///
 ///   L_e = low + (high − low) · (1 − f_{e−1}),
 ///
-/// where f_{e−1} is the share of epoch e − 1's training episodes that did not reach the goal
-/// ([`Progress::train_failure_rate`]); the first epoch runs at `low`. An agent that fails every
-/// training episode gets `low`, one that reaches every goal `high`. The test set is never
-/// looked at. L changes only between epochs, and the consultation draw stays the per-step
-/// nested draw of every schedule.
+/// where f_{e−1} is the failure rate after epoch e − 1 that `signal` names; the first epoch runs
+/// at `low`. An agent that fails every episode gets `low`, one that reaches every goal `high`.
+/// The test set is never looked at. L changes only between epochs, and the consultation draw
+/// stays the per-step nested draw of every schedule.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Proficiency {
     pub low: AskLikelihood,
     pub high: AskLikelihood,
+    /// Left out of files and run hashes while it is the default (`training`), so the
+    /// schedule's first runs keep their hashes.
+    #[serde(default, skip_serializing_if = "Signal::is_training")]
+    pub signal: Signal,
+}
+
+/// What a [`Proficiency`] schedule reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Signal {
+    /// The share of the previous epoch's training episodes that missed their goal
+    /// ([`Progress::train_failure_rate`]). Those episodes run with the teacher, so its help
+    /// counts as the agent's proficiency.
+    #[default]
+    Training,
+    /// The greedy agent's failure rate on the validation set after the previous epoch
+    /// ([`Progress::validation_failure_rate`]): no teacher, no exploration. The run must
+    /// evaluate the validation set ([`Schedule::reads_validation`]).
+    Validation,
+}
+
+impl Signal {
+    pub fn is_training(&self) -> bool {
+        *self == Signal::Training
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Signal::Training => "training",
+            Signal::Validation => "validation",
+        }
+    }
 }
 
 impl Proficiency {
-    /// L for an agent whose previous epoch failed `train_failure_rate` of its training episodes.
-    pub fn at(&self, train_failure_rate: Option<f64>) -> AskLikelihood {
-        let Some(f) = train_failure_rate else {
+    /// L for the epoch `progress` describes.
+    pub fn at_progress(&self, progress: &Progress) -> AskLikelihood {
+        self.at(match self.signal {
+            Signal::Training => progress.train_failure_rate,
+            Signal::Validation => progress.validation_failure_rate,
+        })
+    }
+
+    /// L for an agent whose previous epoch failed a share `failure_rate` of its episodes (of
+    /// the kind `signal` names; `None`: the first epoch).
+    pub fn at(&self, failure_rate: Option<f64>) -> AskLikelihood {
+        let Some(f) = failure_rate else {
             return self.low;
         };
         let (lo, hi) = (self.low.value(), self.high.value());
@@ -153,7 +196,22 @@ impl Schedule {
         Ok(Schedule::Proficiency(Proficiency {
             low: AskLikelihood::new(low)?,
             high: AskLikelihood::new(high)?,
+            signal: Signal::Training,
         }))
+    }
+
+    /// The same proficiency schedule reading `signal`; other schedules are returned as they are.
+    pub fn with_signal(self, signal: Signal) -> Schedule {
+        match self {
+            Schedule::Proficiency(p) => Schedule::Proficiency(Proficiency { signal, ..p }),
+            other => other,
+        }
+    }
+
+    /// Whether the schedule reads the validation set's failure rate, which the run then has
+    /// to evaluate after every epoch.
+    pub fn reads_validation(&self) -> bool {
+        matches!(self, Schedule::Proficiency(p) if p.signal == Signal::Validation)
     }
 
     /// The paper's adaptive run (KUKA 2 DoF): 0.0, 0.5 from epoch 14, 0.99 from epoch 18.
@@ -170,7 +228,7 @@ impl Schedule {
                 .take_while(|(start, _)| *start <= progress.epoch)
                 .last()
                 .map_or(AskLikelihood::ZERO, |p| p.1),
-            Schedule::Proficiency(p) => p.at(progress.train_failure_rate),
+            Schedule::Proficiency(p) => p.at_progress(progress),
         }
     }
 
@@ -193,7 +251,12 @@ impl Schedule {
                 .map(|(e, l)| format!("{l}@{e}"))
                 .collect::<Vec<_>>()
                 .join(","),
-            Schedule::Proficiency(p) => format!("proficiency {}-{}", p.low, p.high),
+            Schedule::Proficiency(p) if p.signal.is_training() => {
+                format!("proficiency {}-{}", p.low, p.high)
+            }
+            Schedule::Proficiency(p) => {
+                format!("proficiency {}-{} ({})", p.low, p.high, p.signal.name())
+            }
         }
     }
 }
@@ -241,6 +304,38 @@ mod tests {
             (0.0, 0.0, 0.5, 0.5, 0.99, 0.99)
         );
         assert_eq!(s.label(), "0@1,0.5@14,0.99@18");
+    }
+
+    #[test]
+    fn a_validation_signal_reads_the_greedy_validation_failures_only() {
+        let s = Schedule::proficiency(0.0, 0.8)
+            .unwrap()
+            .with_signal(Signal::Validation);
+        assert!(s.reads_validation());
+        assert!(!Schedule::proficiency(0.0, 0.8).unwrap().reads_validation());
+        let at = |train, validation| {
+            s.at(&Progress {
+                epoch: 3,
+                train_failure_rate: train,
+                validation_failure_rate: validation,
+                failure_rate: Some(0.0),
+                ..Progress::default()
+            })
+            .value()
+        };
+        // The training episodes (run with the teacher) play no part.
+        assert_eq!(at(Some(0.0), Some(0.75)), 0.8 * 0.25);
+        assert_eq!(at(Some(1.0), Some(0.75)), 0.8 * 0.25);
+        assert_eq!(at(Some(0.0), None), 0.0);
+        // The default signal is left out of the schedule's serialisation (run hashes).
+        let plain = serde_json::to_string(&Schedule::proficiency(0.0, 0.8).unwrap()).unwrap();
+        assert!(!plain.contains("signal"), "{plain}");
+        assert!(
+            serde_json::to_string(&s)
+                .unwrap()
+                .contains("\"signal\":\"validation\"")
+        );
+        assert_eq!(s.label(), "proficiency 0-0.8 (validation)");
     }
 
     #[test]

@@ -16,7 +16,7 @@ pub mod imperfection;
 pub mod step_count;
 pub mod teacher;
 
-pub use ask_likelihood::{AskLikelihood, Proficiency, Progress, Schedule, ScheduleError};
+pub use ask_likelihood::{AskLikelihood, Proficiency, Progress, Schedule, ScheduleError, Signal};
 pub use feedback::{Feedback, FeedbackCounts};
 pub use imperfection::Imperfection;
 pub use step_count::StepCount;
