@@ -1159,9 +1159,7 @@ mod tests {
                 "unknown field `error`",
             ),
             (
-                sweep
-                    .replace("epochs = 3", "epochs = 3\n[teacher]\nerror_rate = 0.1\n[x]")
-                    .replace("[x]\n", ""),
+                sweep.replace("[thresholds]", "[teacher]\nerror_rate = 0.1\n[thresholds]"),
                 "[teacher] and [[teachers]] both given",
             ),
         ] {
