@@ -190,3 +190,38 @@ fn teacher_sweeps_train_once_per_run_and_read_across_teachers() {
         );
     }
 }
+
+/// `fig-capacity`: runs that measure their networks keep the measures per epoch in their
+/// records, and the analysis reads them at each agent's best and last epoch.
+#[test]
+fn capacity_runs_keep_their_measures_and_are_read_per_agent() {
+    let scratch = Scratch::new("capacity");
+    let results = scratch.path().join("results");
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/fig-capacity.toml");
+    reproduce(&spec, &results, &["--scale", "quick"]);
+    let dir = results.join("fig-capacity/quick");
+    // Every epoch of every record has the measures.
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("nao2/L0.99/seed2.json")).unwrap())
+            .unwrap();
+    let epochs = record["epochs"].as_array().unwrap();
+    assert_eq!(epochs.len(), 4);
+    for e in epochs {
+        let c = &e["capacity"];
+        for net in ["actor", "critic"] {
+            let rank = c[net]["feature_rank"].as_u64().unwrap();
+            assert!(
+                rank >= 1 && rank <= c[net]["feature_width"].as_u64().unwrap(),
+                "{c}"
+            );
+            let dormant = c[net]["dormant_tau"].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&dormant), "{c}");
+        }
+        assert!(c["td_variance"].as_f64().unwrap() > 0.0);
+    }
+    // One row per agent (2 L x 3 seeds) and measure (8).
+    let mut reader = csv::Reader::from_path(dir.join("fig-capacity-capacity.csv")).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 2 * 3 * 8);
+    assert!(dir.join("fig-capacity-capacity.md").exists());
+}

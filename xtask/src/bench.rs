@@ -191,6 +191,7 @@ fn timed_config(
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
         teacher: feedfreq_teacher::Imperfection::default(),
         actor_budget: feedfreq_cacla::ActorBudget::Unlimited,
+        capacity: false,
     })
 }
 

@@ -108,6 +108,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
         teacher: feedfreq_teacher::Imperfection::default(),
         actor_budget: feedfreq_cacla::ActorBudget::Unlimited,
+        capacity: false,
     };
     let mut steps = 0u64;
     let mut rows = Vec::new();

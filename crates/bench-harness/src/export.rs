@@ -165,6 +165,7 @@ mod tests {
                 undone_fraction: 0.175,
                 validation_failure_rate: None,
                 validation_positioning_error: None,
+                capacity: None,
             }],
         }
     }

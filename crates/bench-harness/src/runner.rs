@@ -92,6 +92,7 @@ pub fn run_config(spec: &Spec, key: &RunKey) -> RunConfig {
         steps_max_counts: spec.steps_max_counts,
         teacher: plan.teacher,
         actor_budget: ActorBudget::PerStep(ACTOR_UPDATES_PER_STEP),
+        capacity: spec.capacity,
     }
 }
 
@@ -113,6 +114,10 @@ struct RunIdentity<'a> {
     /// Left out for the paper's teacher, so that every earlier run keeps its hash.
     #[serde(skip_serializing_if = "Imperfection::is_ideal")]
     teacher: Imperfection,
+    /// The record keeps the networks' capacity per epoch (the training bits are the same, the
+    /// record is not); left out while false.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    capacity: bool,
 }
 
 /// The run hash of `key` (independent of the spec's name, labels, the condition's name and the
@@ -143,6 +148,7 @@ pub fn run_hash(spec: &Spec, key: &RunKey) -> String {
         } else {
             config.teacher
         },
+        capacity: config.capacity,
     };
     fingerprint(&serde_json::to_string(&identity).expect("identity serialises"))
 }
@@ -625,6 +631,9 @@ mod tests {
             run_hash(&sweep, &entry("error-0.1", "0")),
             run_hash(&plain, &key("0"))
         );
+        // Runs that keep their capacity measures are other records (the same training bits).
+        let capacity = spec("experiments/fig-capacity.toml");
+        assert_ne!(run_hash(&capacity, &key("0")), run_hash(&plain, &key("0")));
         // The residual critic gradient is another learner: its own runs, at every L.
         let residual = spec("experiments/fidelity/fig-nao2-residual-semi-set.toml");
         for l in ["0", "0.5"] {

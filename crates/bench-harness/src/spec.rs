@@ -224,6 +224,11 @@ pub struct SpecFile {
     /// each (`[[teachers]]`; see [`NamedTeacher`]).
     #[serde(default)]
     pub teachers: Vec<NamedTeacher>,
+    /// Measure the networks' capacity after every epoch (`feedfreq_cacla::capacity`) and keep
+    /// it in the run records; training bits are the same, the records are not, so it is part
+    /// of the run hash when true.
+    #[serde(default)]
+    pub capacity: bool,
     /// `schedules` kind: the band of relative task complexity from which the paper's heuristic
     /// picks an initial L (Discussion: about 0.78 to 0.95), read off `fig-complexity` of the same
     /// scale; analysis only.
@@ -323,6 +328,8 @@ pub struct Spec {
     pub teacher: Imperfection,
     /// Analysis only, like `outputs`: not part of the hash.
     pub complexity_band: Option<[f64; 2]>,
+    /// Runs measure and keep their networks' capacity per epoch (in the hash when true).
+    pub capacity: bool,
     /// Every run: conditions in order, then schedules, then seeds (empty for kinds that train
     /// nothing).
     runs: Vec<RunKey>,
@@ -356,6 +363,9 @@ pub struct SpecIdentity<'a> {
     /// their hashes).
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     teachers: BTreeMap<&'a str, Imperfection>,
+    /// Only when true, so that earlier specs keep their hashes.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    capacity: bool,
 }
 
 impl<'a> SpecIdentity<'a> {
@@ -389,6 +399,7 @@ impl<'a> SpecIdentity<'a> {
                 .filter(|c| c.teacher_of.is_some())
                 .map(|c| (c.name.as_str(), c.teacher))
                 .collect(),
+            capacity: spec.capacity,
         }
     }
 }
@@ -679,6 +690,7 @@ impl SpecFile {
             steps_max_counts: self.steps_max_counts,
             teacher: self.checked_teacher(file)?,
             complexity_band: self.checked_band(file)?,
+            capacity: self.capacity,
             runs,
         })
     }
@@ -724,6 +736,7 @@ impl SpecFile {
             ("steps_max_counts", !self.steps_max_counts.is_default()),
             ("teacher", !self.teacher.is_ideal()),
             ("teachers", !self.teachers.is_empty()),
+            ("capacity", self.capacity),
             ("hyperparam_sets", !self.hyperparam_sets.is_empty()),
         ];
         if let Some((key, _)) = unused.iter().find(|(_, given)| *given) {

@@ -8,6 +8,8 @@
 //! * [`agent`]: CACLA+Var on two `feedfreq-nn` MLPs.
 //! * [`training`]: epochs of training with the teacher in the loop, evaluation, metrics.
 //! * [`hyperparams`]: the hyperparameter set and its TOML files.
+//! * [`capacity`]: dormant units, feature rank and parameter norms of the networks after an
+//!   epoch, on a fixed probe set (beyond the paper).
 //!
 //! Invariants: everything random derives from one `u64` agent seed (plus the dataset seed);
 //! the per-step loop allocates nothing (all buffers live in [`training::Run`], the agent and
@@ -15,6 +17,7 @@
 //! condition, L, seed, epoch and step.
 
 pub mod agent;
+pub mod capacity;
 pub mod environment;
 pub mod evaluation;
 pub mod hyperparams;
@@ -22,6 +25,7 @@ pub mod interaction;
 pub mod training;
 
 pub use agent::{CaclaVar, LearnError, NonFinite, Update};
+pub use capacity::{Capacity, NetworkCapacity};
 pub use environment::{Reaching, Transition};
 pub use evaluation::Evaluator;
 pub use hyperparams::{CriticGradient, Hyperparams, NetworkSpec};

@@ -20,6 +20,7 @@
 //! Subnormal floats are flushed while training (`feedfreq_nn::subnormal`).
 
 use crate::agent::{CaclaVar, LearnError, NonFinite};
+use crate::capacity::{self, Capacity, Probe};
 use crate::evaluation::Evaluator;
 use crate::hyperparams::Hyperparams;
 use crate::interaction::Interaction;
@@ -50,6 +51,9 @@ pub struct RunConfig {
     pub teacher: Imperfection,
     /// How many actor updates the whole run may take (see [`ActorBudget`]).
     pub actor_budget: ActorBudget,
+    /// Also measure the networks' capacity after every epoch ([`crate::capacity`]) on the
+    /// validation set's start states (the test set's if there is none). Changes no training bit.
+    pub capacity: bool,
 }
 
 /// Actor updates a run may take before it stops with [`TrainError::ActorBudget`]. CACLA+Var
@@ -117,6 +121,10 @@ pub struct EpochMetrics {
     pub undone_fraction: f64,
     pub validation_failure_rate: Option<f64>,
     pub validation_positioning_error: Option<f64>,
+    /// With [`RunConfig::capacity`]: the networks' capacity after the epoch. Left out of
+    /// records without it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub capacity: Option<Capacity>,
 }
 
 /// How much network work training has done: every executed step runs the actor forward; every
@@ -193,6 +201,8 @@ pub struct Run<'d> {
     last_train_failure_rate: Option<f64>,
     last_validation_failure_rate: Option<f64>,
     work: WorkCounts,
+    /// The capacity probe, with [`RunConfig::capacity`].
+    probe: Option<Probe>,
     /// Total actor updates this run may take (`u64::MAX`: unlimited).
     actor_update_budget: u64,
     state: Vec<f32>,
@@ -234,6 +244,14 @@ impl<'d> Run<'d> {
         }
         let mut actor_rng = stream(config.seed, streams::ACTOR);
         let mut critic_rng = stream(config.seed, streams::CRITIC);
+        let probe = config.capacity.then(|| {
+            let probes = if data.validation.is_empty() {
+                &data.test
+            } else {
+                &data.validation
+            };
+            Probe::new(cond, probes)
+        });
         let agent = CaclaVar::new(&config.hyperparams, sd, ad, &mut actor_rng, &mut critic_rng)
             .map_err(|e| TrainError::Config(e.to_string()))?;
         let actor_update_budget = match config.actor_budget {
@@ -258,6 +276,7 @@ impl<'d> Run<'d> {
             last_train_failure_rate: None,
             last_validation_failure_rate: None,
             work: WorkCounts::default(),
+            probe,
             actor_update_budget,
             state: vec![0.0; sd],
             next_state: vec![0.0; sd],
@@ -408,6 +427,7 @@ impl<'d> Run<'d> {
         });
         let data = self.data;
         let steps_before = self.cumulative_steps;
+        let actor_updates_before = self.work.actor_updates;
         let mut failures = 0usize;
         for i in 0..data.train.len() {
             let (steps, reached) = self.train_episode(&data.train, i)?;
@@ -441,6 +461,14 @@ impl<'d> Run<'d> {
             undone_fraction: counts.mistakes as f64 / epoch_steps.max(1) as f64,
             validation_failure_rate: validation.map(|v| v.failure_rate),
             validation_positioning_error: validation.map(|v| v.positioning_error),
+            capacity: self.probe.as_ref().map(|probe| {
+                let updates = self.work.actor_updates - actor_updates_before;
+                capacity::measure(
+                    &mut self.agent,
+                    probe,
+                    updates as f64 / epoch_steps.max(1) as f64,
+                )
+            }),
         };
         observer(Event::Epoch {
             metrics: &metrics,
@@ -487,6 +515,41 @@ mod tests {
             steps_max_counts: StepCount::Executed,
             teacher: Imperfection::default(),
             actor_budget: ActorBudget::Unlimited,
+            capacity: false,
+        }
+    }
+
+    #[test]
+    fn measuring_capacity_changes_no_training_bit() {
+        let data = Datasets::generate(&Condition::nao2(), 0);
+        let epochs = |capacity: bool, l: f64| {
+            let mut c = config(l, 3, 4);
+            c.capacity = capacity;
+            let mut run = Run::new(c, &data).unwrap();
+            (0..4)
+                .map(|_| run.train_epoch(&mut |_| {}).unwrap())
+                .collect::<Vec<_>>()
+        };
+        for l in [0.0, 0.5] {
+            let (plain, measured) = (epochs(false, l), epochs(true, l));
+            for (p, m) in plain.iter().zip(&measured) {
+                assert!(p.capacity.is_none());
+                let c = m.capacity.expect("measured");
+                assert_eq!(
+                    *p,
+                    EpochMetrics {
+                        capacity: None,
+                        ..m.clone()
+                    },
+                    "L = {l}"
+                );
+                for n in [c.actor, c.critic] {
+                    assert!((0.0..=1.0).contains(&n.dormant) && n.dormant <= n.dormant_tau);
+                    assert!(n.feature_rank >= 1 && n.feature_rank <= n.feature_width);
+                    assert!(n.parameter_norm > 0.0);
+                }
+                assert!(c.td_variance > 0.0 && c.actor_updates_per_step >= 0.0);
+            }
         }
     }
 
@@ -687,6 +750,7 @@ mod tests {
             let run = Run::new(
                 RunConfig {
                     actor_budget,
+                    capacity: false,
                     ..config(0.0, 4, 3)
                 },
                 &data,
@@ -701,6 +765,7 @@ mod tests {
         let mut none = Run::new(
             RunConfig {
                 actor_budget: ActorBudget::PerStep(0),
+                capacity: false,
                 ..config(0.0, 4, 3)
             },
             &data,

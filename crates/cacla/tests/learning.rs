@@ -24,6 +24,7 @@ fn config(l: f64, seed: u64, epochs: u32) -> RunConfig {
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
         teacher: feedfreq_teacher::Imperfection::default(),
         actor_budget: feedfreq_cacla::ActorBudget::Unlimited,
+        capacity: false,
     }
 }
 

@@ -61,6 +61,7 @@ fn training_steps_do_not_allocate() {
             steps_max_counts: feedfreq_teacher::StepCount::Executed,
             teacher,
             actor_budget: feedfreq_cacla::ActorBudget::Unlimited,
+            capacity: false,
         };
         let mut run = Run::new(config, &data).unwrap();
         run.train_steps(100).unwrap(); // warm up

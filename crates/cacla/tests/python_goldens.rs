@@ -77,6 +77,7 @@ fn trained_actor(data: &Datasets) -> (Checkpoint, feedfreq_cacla::Evaluation) {
         steps_max_counts: StepCount::Executed,
         teacher: Imperfection::default(),
         actor_budget: feedfreq_cacla::ActorBudget::Unlimited,
+        capacity: false,
     };
     let mut run = Run::new(config, data).unwrap();
     for _ in 0..3 {

@@ -279,6 +279,23 @@ impl Mlp {
         self.forward(x)
     }
 
+    /// Number of hidden layers.
+    pub fn num_hidden(&self) -> usize {
+        self.layers.len() - 1
+    }
+
+    /// Outputs (after the activation) of hidden layer `l` in the last forward pass: the next
+    /// layer's input, read from the workspace (no copy).
+    pub fn hidden(&self, l: usize) -> &[f32] {
+        assert!(
+            l < self.num_hidden(),
+            "hidden layer {l} of {}",
+            self.num_hidden()
+        );
+        let next = self.layers[l + 1];
+        &self.work[next.input..next.input + next.n_in]
+    }
+
     /// Outputs of the last forward pass.
     pub fn output(&self) -> &[f32] {
         let layer = self.layers[self.layers.len() - 1];
@@ -454,6 +471,25 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn hidden_layers_hold_their_activations_of_the_last_forward_pass() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut mlp = Mlp::new(MlpShape::new(3, &[4, 2], 1, Activation::Relu), &mut rng).unwrap();
+        let x = [0.2f32, -0.7, 0.4];
+        mlp.forward(&x);
+        assert_eq!(mlp.num_hidden(), 2);
+        // Layer 0 by hand: relu(W x + b), W column-major (n_out x n_in).
+        let (w, b) = (mlp.weights(0).to_vec(), mlp.bias(0).to_vec());
+        let (n_out, n_in) = mlp.layer_shape(0);
+        assert_eq!((n_out, n_in), (4, 3));
+        for i in 0..n_out {
+            let z: f32 = b[i] + (0..n_in).map(|j| w[j * n_out + i] * x[j]).sum::<f32>();
+            assert!((mlp.hidden(0)[i] - z.max(0.0)).abs() < 1e-6, "unit {i}");
+        }
+        assert_eq!(mlp.hidden(1).len(), 2);
+        assert!(mlp.hidden(1).iter().all(|&v| v >= 0.0));
     }
 
     #[test]

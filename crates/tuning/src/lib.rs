@@ -243,6 +243,7 @@ fn objective(
         steps_max_counts: feedfreq_teacher::StepCount::Executed,
         teacher: feedfreq_teacher::Imperfection::default(),
         actor_budget: ActorBudget::PerStep(cfg.actor_updates_per_step),
+        capacity: false,
     };
     let mut run = Run::new(run_config, data).map_err(|e| e.to_string())?;
     let mut last = None;

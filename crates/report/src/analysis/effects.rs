@@ -33,6 +33,9 @@ pub struct EffectAnalysis {
     pub sets: Option<SetsAnalysis>,
     /// Across the spec's `[[teachers]]`, if it sweeps teachers.
     pub teachers: Option<TeacherSweep>,
+    /// Every agent's network capacity at its best and last epoch, if its runs measured it
+    /// (`capacity = true`).
+    pub capacity: Option<Vec<crate::capacity::AgentCapacity>>,
 }
 
 /// Figures (a) and (b) of one condition.
@@ -96,7 +99,19 @@ pub fn compute(spec: &Spec, runs: &[ConditionRuns]) -> Result<EffectAnalysis, An
         )?)
     };
     let teachers = crate::teachers::sweep(spec, &table);
+    let records: Vec<(String, String, &feedfreq_bench_harness::store::RunRecord)> = runs
+        .iter()
+        .flat_map(|cr| {
+            cr.groups.iter().flat_map(move |(key, records)| {
+                records
+                    .iter()
+                    .map(move |r| (cr.condition.clone(), key.label(), r))
+            })
+        })
+        .collect();
+    let capacity = crate::capacity::agents(&records);
     Ok(EffectAnalysis {
+        capacity,
         teachers,
         table,
         robust,
@@ -164,6 +179,16 @@ pub fn write(
     }
     if let Some(sets) = &analysis.sets {
         write_sets(spec, sets, dir, out)?;
+    }
+    if let Some(agents) = &analysis.capacity {
+        out.write(
+            dir.join(format!("{name}-capacity.md")),
+            &crate::capacity::to_markdown(agents),
+        )?;
+        out.write(
+            dir.join(format!("{name}-capacity.csv")),
+            &crate::capacity::to_csv(agents),
+        )?;
     }
     if let Some(sweep) = &analysis.teachers {
         out.write(

@@ -343,6 +343,7 @@ mod tests {
                 undone_fraction: 0.0,
                 validation_failure_rate: None,
                 validation_positioning_error: None,
+                capacity: None,
             })
             .collect();
         RunRecord {
