@@ -339,6 +339,22 @@ mod tests {
     }
 
     #[test]
+    fn a_fading_schedule_lowers_l_as_the_agent_improves() {
+        // low > high: the teacher fades.
+        let s = Schedule::proficiency(0.99, 0.0).unwrap();
+        let at = |f| {
+            s.at(&Progress {
+                epoch: 2,
+                train_failure_rate: f,
+                ..Progress::default()
+            })
+            .value()
+        };
+        assert_eq!((at(None), at(Some(1.0)), at(Some(0.0))), (0.99, 0.99, 0.0));
+        assert!((at(Some(0.5)) - 0.495).abs() < 1e-15);
+    }
+
+    #[test]
     fn a_proficiency_schedule_follows_the_training_episodes() {
         let s = Schedule::proficiency(0.1, 0.9).unwrap();
         let at = |train_failure_rate| {
