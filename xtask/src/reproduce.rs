@@ -47,7 +47,7 @@ pub struct ReproduceArgs {
     /// Trains nothing: analyses the runs finished so far (every L with at least two finished
     /// seeds in every condition) into `<results>/<spec>/<scale>/partial/`, for a look at a grid
     /// that is still running. Effect-table and curves specs.
-    #[arg(long, conflicts_with_all = ["status", "fresh", "shard"])]
+    #[arg(long, conflicts_with_all = ["status", "fresh", "shard", "conditions"])]
     partial: bool,
     /// Results folder (relative paths are relative to the workspace root).
     #[arg(long, default_value = "results")]
