@@ -233,6 +233,7 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
     };
     // (key, run hash) of the runs to train, and of those with the same hash as one of them.
     let mut pending: Vec<(RunKey, String)> = Vec::new();
+    let mut pending_hashes: std::collections::HashSet<String> = std::collections::HashSet::new();
     let mut twins: Vec<(RunKey, String)> = Vec::new();
     for key in runs {
         let hash = run_hash(spec, &key);
@@ -250,11 +251,12 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
                 report.reused += 1;
             }
             store.adopt(&key, shared)?;
-        } else if options.reuse && pending.iter().any(|(_, h)| *h == hash) {
+        } else if options.reuse && pending_hashes.contains(&hash) {
             // The same run under another key (L = 0 under every teacher of a sweep, a set
             // equal to another): trained once, then adopted like a shared run.
             twins.push((key, hash));
         } else {
+            pending_hashes.insert(hash.clone());
             pending.push((key, hash));
         }
     }

@@ -7,6 +7,7 @@
 //! compares the change between the two for the agents that diverged (their failure rate rose
 //! by at least `feedfreq_stats::divergence::DIVERGED_RISE` after the best) with the others.
 
+use crate::table_order::first_appearance;
 use feedfreq_bench_harness::store::RunRecord;
 use feedfreq_cacla::Capacity;
 use feedfreq_stats::divergence::{DIVERGED_RISE, tail_len};
@@ -92,12 +93,11 @@ pub fn to_markdown(agents: &[AgentCapacity]) -> String {
     s.push_str("\n|---|---|---|---|");
     s.push_str(&"---|".repeat(MEASURES.len()));
     s.push('\n');
-    let mut groups: Vec<(&str, &str)> = Vec::new();
-    for a in agents {
-        if !groups.contains(&(&a.condition, &a.schedule)) {
-            groups.push((&a.condition, &a.schedule));
-        }
-    }
+    let groups: Vec<(&str, &str)> = first_appearance(
+        agents
+            .iter()
+            .map(|a| (a.condition.as_str(), a.schedule.as_str())),
+    );
     for (c, l) in &groups {
         let of: Vec<&AgentCapacity> = agents
             .iter()
@@ -124,12 +124,7 @@ pub fn to_markdown(agents: &[AgentCapacity]) -> String {
          the condition pooled; two-sided rank-sum test):\n\n| condition | measure | diverged: \
          agents, mean change | others: agents, mean change | p |\n|---|---|---|---|---|\n",
     );
-    let mut conditions: Vec<&str> = Vec::new();
-    for a in agents {
-        if !conditions.contains(&a.condition.as_str()) {
-            conditions.push(&a.condition);
-        }
-    }
+    let conditions = first_appearance(agents.iter().map(|a| a.condition.as_str()));
     for c in conditions {
         for (m, (name, _)) in MEASURES.iter().enumerate() {
             let change = |diverged: bool| -> Vec<f64> {

@@ -10,7 +10,8 @@
 //! kinds that train nothing); [`sets`] and [`conclusions`] read a grid across hyperparameter sets;
 //! [`teachers`] reads an effect table across a sweep of teachers; [`capacity`] the networks'
 //! capacity of runs that measured it against their late divergence; [`plot`] draws the figures with plotters' SVG backend, which needs no system fonts;
-//! [`output::Writer`] writes every file of a spec in the formats it asks for.
+//! [`output::Writer`] writes every file of a spec in the formats it asks for, and
+//! [`table_order`] is the one rule for the order of a table's rows and columns.
 //!
 //! Invariant: reporting never trains and never changes a stored run; the same folder of runs
 //! gives byte-identical outputs (no clock, no thread count, no map iteration order in them).
@@ -24,4 +25,5 @@ pub mod paper;
 pub mod plot;
 pub mod search_space;
 pub mod sets;
+pub mod table_order;
 pub mod teachers;

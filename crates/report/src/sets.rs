@@ -7,6 +7,7 @@
 //! agree with it.
 
 use crate::paper::{Agreement, PaperComparison};
+use crate::table_order::first_appearance;
 use feedfreq_bench_harness::sets::{SetInfo, task_of};
 use feedfreq_kinematics::Condition;
 use feedfreq_stats::divergence::{DIVERGED_RISE, GroupDivergence, late_rise};
@@ -155,13 +156,7 @@ impl SetsTable {
 
     /// The conditions of the table, in order of first appearance.
     pub fn conditions(&self) -> Vec<&str> {
-        let mut out: Vec<&str> = Vec::new();
-        for r in &self.rows {
-            if !out.contains(&r.info.condition.as_str()) {
-                out.push(&r.info.condition);
-            }
-        }
-        out
+        first_appearance(self.rows.iter().map(|r| r.info.condition.as_str()))
     }
 
     /// Markdown: per condition a summary, the correlations and one row per set.
@@ -388,12 +383,7 @@ pub fn cell_agreement_markdown(cells: &[CellAcrossSets]) -> String {
          same sign, or neither) of all sets; `/ k opp.`: k sets significant with the opposite \
          sign. The paper's cell in brackets.\n\n",
     );
-    let mut labels: Vec<&str> = Vec::new();
-    for c in cells {
-        if !labels.contains(&c.label.as_str()) {
-            labels.push(&c.label);
-        }
-    }
+    let labels = first_appearance(cells.iter().map(|c| c.label.as_str()));
     let _ = writeln!(
         s,
         "| condition | threshold | {} |\n|---|---|{}",
@@ -404,13 +394,11 @@ pub fn cell_agreement_markdown(cells: &[CellAcrossSets]) -> String {
             .join(" | "),
         "---|".repeat(labels.len())
     );
-    let mut rows: Vec<(&str, &str)> = Vec::new();
-    for c in cells {
-        let k = (c.condition.as_str(), c.threshold.as_str());
-        if !rows.contains(&k) {
-            rows.push(k);
-        }
-    }
+    let rows = first_appearance(
+        cells
+            .iter()
+            .map(|c| (c.condition.as_str(), c.threshold.as_str())),
+    );
     for (cond, thr) in rows {
         let _ = write!(s, "| {cond} | {thr} |");
         for l in &labels {

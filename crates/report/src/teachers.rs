@@ -3,6 +3,7 @@
 //! of the sweep, so that one sees under which teacher an L's benefit vanishes and under which
 //! it turns into harm.
 
+use crate::table_order::first_appearance;
 use feedfreq_bench_harness::spec::Spec;
 use feedfreq_stats::effect_table::{Cell, EffectTable};
 use feedfreq_stats::threshold::Threshold;
@@ -48,16 +49,9 @@ pub struct TeacherSweep {
 
 /// The sweep of `spec`'s `[[teachers]]` in `table`, or `None` if the spec has none.
 pub fn sweep(spec: &Spec, table: &EffectTable) -> Option<TeacherSweep> {
-    let mut teachers: Vec<String> = Vec::new();
-    let mut bases: Vec<&str> = Vec::new();
-    for (base, teacher) in spec.conditions.iter().filter_map(|c| c.teacher_of.as_ref()) {
-        if !teachers.contains(teacher) {
-            teachers.push(teacher.clone());
-        }
-        if !bases.contains(&base.as_str()) {
-            bases.push(base);
-        }
-    }
+    let of = || spec.conditions.iter().filter_map(|c| c.teacher_of.as_ref());
+    let teachers: Vec<String> = first_appearance(of().map(|(_, t)| t.clone()));
+    let bases: Vec<&str> = first_appearance(of().map(|(b, _)| b.as_str()));
     if teachers.is_empty() {
         return None;
     }
@@ -185,13 +179,7 @@ impl TeacherSweep {
 
     /// The conditions of the sweep, in order.
     pub fn conditions(&self) -> Vec<&str> {
-        let mut out: Vec<&str> = Vec::new();
-        for r in &self.rows {
-            if !out.contains(&r.condition.as_str()) {
-                out.push(&r.condition);
-            }
-        }
-        out
+        first_appearance(self.rows.iter().map(|r| r.condition.as_str()))
     }
 
     /// The figure's lines for `condition`, one per L, at its first threshold (in table order)

@@ -9,6 +9,7 @@ use crate::conclusions;
 use crate::paper::PaperComparison;
 use crate::plot::{self, ThresholdSeries};
 use crate::sets::{CellAcrossSets, SetsTable, cell_agreement, cell_agreement_markdown};
+use crate::table_order::first_appearance;
 use crate::teachers::TeacherSweep;
 use feedfreq_bench_harness::export::{self, ThresholdRow};
 use feedfreq_bench_harness::spec::{Kind, Spec, axis_note, axis_title};
@@ -358,6 +359,7 @@ fn conclusions_across_sets(
                     early_best_then_diverged: r.early_best_then_diverged,
                     highest: r.highest.as_ref().map(|h| (h.rise.n, h.diverged)),
                 }),
+                band: None,
             })
             .collect();
         out.extend(conclusions::across_sets(cond, &evidence));
@@ -384,12 +386,7 @@ fn poi_figure(
         .skip(1)
         .map(|s| s.key.label())
         .collect();
-    let mut thresholds: Vec<&str> = Vec::new();
-    for c in &cells {
-        if !thresholds.contains(&c.threshold.as_str()) {
-            thresholds.push(&c.threshold);
-        }
-    }
+    let thresholds = first_appearance(cells.iter().map(|c| c.threshold.as_str()));
     let series: Vec<plot::PoiSeries> = thresholds
         .iter()
         .map(|t| plot::PoiSeries {
