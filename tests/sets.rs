@@ -72,3 +72,71 @@ fn a_sweep_over_sets_writes_its_tables_and_the_conclusions() {
     // always be told.
     assert_eq!(body[4][4], "2");
 }
+
+#[test]
+fn a_complexity_spec_over_sets_takes_its_marks_from_the_named_sweep() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let scratch = Scratch::new("sets-complexity");
+    let results = scratch.path().join("results");
+    let quick = ["--scale", "quick", "--jobs", "2"];
+    // Before the sweep is analysed there are no marks, so no band checks.
+    reproduce(
+        &root.join("experiments/sets/complexity-nao2.toml"),
+        &results,
+        &quick,
+    );
+    let dir = results.join("sets-complexity-nao2/quick");
+    assert!(!dir.join("sets-complexity-nao2-band.csv").exists());
+    reproduce(
+        &root.join("experiments/sets/sweep-nao2.toml"),
+        &results,
+        &quick,
+    );
+    reproduce(
+        &root.join("experiments/sets/complexity-nao2.toml"),
+        &results,
+        &quick,
+    );
+    let rows = csv_rows(&dir.join("sets-complexity-nao2.csv"));
+    let sets: Vec<&str> = rows[1..].iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(
+        sets,
+        [
+            "nao2@trial28",
+            "nao2@trial28",
+            "nao2@trial17",
+            "nao2@trial17"
+        ]
+    );
+    let band = csv_rows(&dir.join("sets-complexity-nao2-band.csv"));
+    assert_eq!(
+        band[0],
+        [
+            "condition",
+            "threshold_percent",
+            "source",
+            "mark",
+            "ask_likelihood",
+            "relative",
+            "effect_pp",
+            "band_low",
+            "band_high",
+            "position"
+        ]
+    );
+    for r in &band[1..] {
+        assert_eq!((r[1].as_str(), r[2].as_str()), ("5", "sets-sweep-nao2"));
+    }
+    let across = csv_rows(&dir.join("sets-complexity-nao2-band-conclusions.csv"));
+    let ids: Vec<(&str, &str, &str, &str)> = across[1..]
+        .iter()
+        .map(|r| (r[0].as_str(), r[1].as_str(), r[2].as_str(), r[5].as_str()))
+        .collect();
+    assert_eq!(
+        ids,
+        [
+            ("nao2", "best_early_l_in_band", "yes", "2"),
+            ("nao2", "detrimental_below_band", "yes", "2")
+        ]
+    );
+}

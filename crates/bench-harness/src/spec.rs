@@ -231,9 +231,15 @@ pub struct SpecFile {
     pub capacity: bool,
     /// `schedules` kind: the band of relative task complexity from which the paper's heuristic
     /// picks an initial L (Discussion: about 0.78 to 0.95), read off `fig-complexity` of the same
-    /// scale; analysis only.
+    /// scale; `complexity` kind: the band its best early L is checked against (the paper's by
+    /// default). Analysis only.
     #[serde(default)]
     pub complexity_band: Option<[f64; 2]>,
+    /// `complexity` kind: the learning specs (by name) whose effect tables of the same scale,
+    /// beside this spec's results, give the figure's marks, the first that has a condition's
+    /// rows; by default `table3`, then `fig-<condition>`. Analysis only.
+    #[serde(default)]
+    pub marks: Vec<String>,
     pub quick: Option<Reduction>,
 }
 
@@ -328,6 +334,9 @@ pub struct Spec {
     pub teacher: Imperfection,
     /// Analysis only, like `outputs`: not part of the hash.
     pub complexity_band: Option<[f64; 2]>,
+    /// `complexity` kind: where the marks come from (empty: `table3`, then `fig-<condition>`).
+    /// Analysis only, like `outputs`: not part of the hash.
+    pub marks: Vec<String>,
     /// Runs measure and keep their networks' capacity per epoch (in the hash when true).
     pub capacity: bool,
     /// Every run: conditions in order, then schedules, then seeds (empty for kinds that train
@@ -690,12 +699,14 @@ impl SpecFile {
             steps_max_counts: self.steps_max_counts,
             teacher: self.checked_teacher(file)?,
             complexity_band: self.checked_band(file)?,
+            marks: self.checked_marks(file)?,
             capacity: self.capacity,
             runs,
         })
     }
 
-    /// `complexity_band = [low, high]` with 0 < low < high <= 1, for the `schedules` kind only.
+    /// `complexity_band = [low, high]` with 0 < low < high <= 1, for the `schedules` and
+    /// `complexity` kinds only.
     fn checked_band(&self, file: &str) -> Result<Option<[f64; 2]>, SpecError> {
         let Some([lo, hi]) = self.complexity_band else {
             return Ok(None);
@@ -704,9 +715,10 @@ impl SpecFile {
             file: file.to_owned(),
             message,
         };
-        if self.kind != Kind::Schedules {
+        if !matches!(self.kind, Kind::Schedules | Kind::Complexity) {
             return Err(err(format!(
-                "complexity_band: allowed only for kind = \"schedules\" (this spec's kind is {:?})",
+                "complexity_band: allowed only for kind = \"schedules\" or \"complexity\" (this \
+                 spec's kind is {:?})",
                 self.kind
             )));
         }
@@ -717,6 +729,33 @@ impl SpecFile {
             )));
         }
         Ok(Some([lo, hi]))
+    }
+
+    /// `marks = ["<spec name>", ...]`, for the `complexity` kind only: names, not paths.
+    fn checked_marks(&self, file: &str) -> Result<Vec<String>, SpecError> {
+        let err = |message: String| SpecError {
+            file: file.to_owned(),
+            message,
+        };
+        if !self.marks.is_empty() && self.kind != Kind::Complexity {
+            return Err(err(format!(
+                "marks: allowed only for kind = \"complexity\" (this spec's kind is {:?})",
+                self.kind
+            )));
+        }
+        let valid = |m: &str| {
+            !m.is_empty()
+                && m.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+                && !m.starts_with('.')
+        };
+        if let Some(bad) = self.marks.iter().find(|m| !valid(m)) {
+            return Err(err(format!(
+                "marks holds {bad:?}: allowed are spec names (letters, digits, `-`, `_`, `.`; the \
+                 `name` of a learning spec whose results lie beside this one's), e.g. \"table3\""
+            )));
+        }
+        Ok(self.marks.clone())
     }
 
     /// A kind that trains nothing: only conditions, hyperparameter files and outputs apply.
@@ -1053,6 +1092,44 @@ mod tests {
         assert!(e.contains("allowed only for kind = \"schedules\""), "{e}");
         let ok = load(&schedules_kind("[0.78, 0.95]"), Scale::Paper).unwrap();
         assert_eq!(ok.complexity_band, Some([0.78, 0.95]));
+        // The complexity kind checks its marks against a band too, and names their sources.
+        let complexity_kind = |extra: &str| {
+            GOOD.replace("epochs = 3", &format!("epochs = 3\n{extra}"))
+                .replace("kind = \"effect-table\"", "kind = \"complexity\"")
+        };
+        let ok = load(
+            &complexity_kind("complexity_band = [0.7, 0.9]\nmarks = [\"sets-sweep-nao2\"]"),
+            Scale::Paper,
+        )
+        .unwrap();
+        assert_eq!(ok.complexity_band, Some([0.7, 0.9]));
+        assert_eq!(ok.marks, ["sets-sweep-nao2"]);
+        // Analysis only: neither moves the spec hash.
+        let plain = load(&complexity_kind(""), Scale::Paper).unwrap();
+        assert_eq!(plain.marks, Vec::<String>::new());
+        assert_eq!(plain.hash(), ok.hash());
+        for (extra, want) in [
+            (
+                "marks = [\"../table3\"]",
+                "marks holds \"../table3\": allowed are spec names",
+            ),
+            ("marks = [\"\"]", "marks holds \"\": allowed are spec names"),
+        ] {
+            let e = load(&complexity_kind(extra), Scale::Paper)
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with("t.toml") && e.contains(want), "{e}");
+        }
+        let e = load(
+            &GOOD.replace("epochs = 3", "epochs = 3\nmarks = [\"table3\"]"),
+            Scale::Paper,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("marks: allowed only for kind = \"complexity\""),
+            "{e}"
+        );
         let good = load(
             &schedule("proficiency = { low = 0.1, high = 0.9 }"),
             Scale::Paper,

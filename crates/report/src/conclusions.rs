@@ -26,9 +26,17 @@
 //!   best within the search's horizon (Discussion: wherever divergence occurs, the paper sees
 //!   it begin after the search's number of epochs).
 //!
-//! The complexity band of the Discussion (the best early L lies where the relative task
-//! complexity is 0.78–0.95) is not among them: it needs each set's complexity curve, which a
-//! learning spec does not measure.
+//! The complexity band of the Discussion is checked apart ([`BAND_CONCLUSIONS`]), by the
+//! `complexity` kind, since it needs each set's complexity curve, which a learning spec does not
+//! measure (Discussion, "Task complexity": "the most beneficial choices of early L values are
+//! those that lead to a relative task complexity between ≈ 0.78 to ≈ 0.95", and "L values that
+//! lead to relatively low task complexities are prone to have a detrimental effect"), at the
+//! condition's early threshold (the figure's marks, [`BandEvidence`]):
+//!
+//! - **best early L in the band**: where some L > 0 beats L = 0 at that threshold, the best
+//!   one's relative task complexity lies in the band.
+//! - **detrimental L below the band**: where some L is significantly worse than L = 0 at that
+//!   threshold, every such L's relative task complexity lies below the band.
 
 use crate::paper::{L_COLUMNS, Level, TABLE3, Table3Row};
 use feedfreq_stats::effect_table::{Cell, Row};
@@ -43,6 +51,19 @@ pub struct Evidence {
     pub rows: Vec<Row>,
     /// The late divergence, `None` where the conclusion is read off the table only.
     pub divergence: Option<DivergenceEvidence>,
+    /// The relative task complexity of the marked L, `None` outside the `complexity` kind.
+    pub band: Option<BandEvidence>,
+}
+
+/// One set's figure marks at its early threshold with their relative task complexity.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BandEvidence {
+    /// `[low, high]`: the band (the paper's, [`crate::paper::COMPLEXITY_BAND`], by default).
+    pub band: [f64; 2],
+    /// The best L's relative task complexity, where some L > 0 beats L = 0 at the threshold.
+    pub best: Option<f64>,
+    /// That of every L significantly worse than L = 0 at the threshold.
+    pub detrimental: Vec<f64>,
 }
 
 /// Late divergence at L = 0 and at the highest L of one set.
@@ -205,6 +226,34 @@ fn divergence_after_horizon(e: &Evidence) -> Option<bool> {
     (d.baseline_diverged > 0).then_some(d.early_best_then_diverged == 0)
 }
 
+/// The checks that need a complexity curve, in the module doc's order.
+pub static BAND_CONCLUSIONS: [Conclusion; 2] = [
+    Conclusion {
+        id: "best_early_l_in_band",
+        statement: "best early L in the band: the best L's relative task complexity lies in it",
+        check: best_early_l_in_band,
+        // Discussion, "Task complexity": said of all five conditions (its Fig. 9).
+        paper: Verdict::Text(|_| Some(true)),
+    },
+    Conclusion {
+        id: "detrimental_below_band",
+        statement: "detrimental L below the band: every L worse than L = 0 at the early threshold lies below it",
+        check: detrimental_below_band,
+        // Discussion, "Task complexity": "prone to", read as every one.
+        paper: Verdict::Text(|_| Some(true)),
+    },
+];
+
+fn best_early_l_in_band(e: &Evidence) -> Option<bool> {
+    let b = e.band.as_ref()?;
+    b.best.map(|r| b.band[0] <= r && r <= b.band[1])
+}
+
+fn detrimental_below_band(e: &Evidence) -> Option<bool> {
+    let b = e.band.as_ref()?;
+    (!b.detrimental.is_empty()).then(|| b.detrimental.iter().all(|r| *r < b.band[0]))
+}
+
 /// The paper's Table 3 rows of `condition` as our effect-table rows: a printed cell is
 /// significant at its marker's level (p taken as just below it), "-" is not significant.
 pub fn paper_evidence(condition: &str) -> Evidence {
@@ -238,6 +287,7 @@ pub fn paper_evidence(condition: &str) -> Evidence {
             .map(as_row)
             .collect(),
         divergence: None,
+        band: None,
     }
 }
 
@@ -301,9 +351,17 @@ impl AcrossSets {
 /// Every conclusion over the sets of `condition` (a paper condition, or a variant that
 /// [`feedfreq_kinematics::paper_condition`] maps to one), each set's [`Evidence`] given.
 pub fn across_sets(condition: &str, sets: &[Evidence]) -> Vec<AcrossSets> {
+    across_sets_of(&CONCLUSIONS, condition, sets)
+}
+
+/// [`across_sets`] for the conclusions `of` ([`CONCLUSIONS`] or [`BAND_CONCLUSIONS`]).
+pub fn across_sets_of(
+    of: &'static [Conclusion],
+    condition: &str,
+    sets: &[Evidence],
+) -> Vec<AcrossSets> {
     let paper_condition = feedfreq_kinematics::paper_condition(condition).unwrap_or(condition);
-    CONCLUSIONS
-        .iter()
+    of.iter()
         .map(|c| {
             let verdicts: Vec<Option<bool>> = sets.iter().map(|e| (c.check)(e)).collect();
             AcrossSets {
@@ -330,9 +388,9 @@ fn yes_no(v: Option<bool>, unknown: &'static str) -> &'static str {
 /// Markdown: one row per condition and conclusion.
 pub fn to_markdown(rows: &[AcrossSets]) -> String {
     let mut s = String::from(
-        "The paper's conclusions across hyperparameter sets (crates/bench-harness/src/\
-         conclusions.rs defines each check; \"paper\" is the same check on Table 3, or the \
-         paper's text for divergence). \"Holds in\": sets where it holds of the sets whose runs \
+        "The paper's conclusions across hyperparameter sets (crates/report/src/conclusions.rs \
+         defines each check; \"paper\" is the same check on Table 3, or the paper's text where \
+         the table cannot tell). \"Holds in\": sets where it holds of the sets whose runs \
          can tell; most = more than half of them.\n\n\
          | condition | conclusion | paper | holds in | of sets | reach |\n|---|---|---|---|---|---|\n",
     );
@@ -437,6 +495,7 @@ mod tests {
                 early_best_then_diverged: early,
                 highest: Some(high),
             }),
+            band: None,
         }
     }
 
@@ -485,6 +544,7 @@ mod tests {
                 ),
             ],
             divergence: None,
+            band: None,
         };
         assert_eq!(early_benefit(&e), Some(false));
         assert_eq!(medium_l_early(&e), Some(true));
@@ -514,5 +574,46 @@ mod tests {
         assert_eq!(a(2, 4).reach(), Reach::Some);
         assert_eq!(a(0, 4).reach(), Reach::None);
         assert_eq!(a(0, 0).reach(), Reach::Untested);
+    }
+
+    #[test]
+    fn band_checks_read_the_marks_complexity_and_say_when_they_cannot_tell() {
+        let e = |best: Option<f64>, detrimental: &[f64]| Evidence {
+            band: Some(BandEvidence {
+                band: crate::paper::COMPLEXITY_BAND,
+                best,
+                detrimental: detrimental.to_vec(),
+            }),
+            ..Evidence::default()
+        };
+        let checks = |e: &Evidence| -> Vec<Option<bool>> {
+            BAND_CONCLUSIONS.iter().map(|c| (c.check)(e)).collect()
+        };
+        // Inside the band, edges included; every detrimental L below it.
+        assert_eq!(
+            checks(&e(Some(0.848), &[0.69, 0.558])),
+            [Some(true), Some(true)]
+        );
+        assert_eq!(checks(&e(Some(0.78), &[0.7799])), [Some(true), Some(true)]);
+        assert_eq!(checks(&e(Some(0.95), &[])), [Some(true), None]);
+        // nao4's wrist point: best L 0.9 at 0.718, below the band; one detrimental L in it.
+        assert_eq!(
+            checks(&e(Some(0.718), &[0.5, 0.8])),
+            [Some(false), Some(false)]
+        );
+        assert_eq!(checks(&e(Some(0.951), &[])), [Some(false), None]);
+        // No L beats L = 0, none is detrimental: nothing to tell.
+        assert_eq!(checks(&e(None, &[])), [None, None]);
+        // Outside the complexity kind there is no band evidence.
+        assert_eq!(checks(&Evidence::default()), [None, None]);
+        // Across sets: counted as the other conclusions, with the paper's word for every task.
+        let sets = [e(Some(0.85), &[0.5]), e(Some(0.6), &[0.9]), e(None, &[])];
+        let across = across_sets_of(&BAND_CONCLUSIONS, "nao2", &sets);
+        let counts: Vec<(usize, usize, usize, Option<bool>)> = across
+            .iter()
+            .map(|a| (a.holds, a.measurable, a.sets, a.paper))
+            .collect();
+        assert_eq!(counts, [(1, 2, 3, Some(true)), (1, 2, 3, Some(true))]);
+        assert_eq!(across[0].reach(), Reach::Some);
     }
 }

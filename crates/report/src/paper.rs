@@ -106,6 +106,10 @@ pub const TABLE3: [Table3Row; 28] = [
     row("kuka7", None, [s(-2.77), h(-4.35), h(-5.66), h(-6.3), h(-6.88), h(-6.17), h(-6.19), h(-5.93), h(-4.04), s(-1.82)]),
 ];
 
+/// The band of relative task complexity where the paper finds the most beneficial early L
+/// (Discussion, "Task complexity": "between ≈ 0.78 to ≈ 0.95", read off its Fig. 9).
+pub const COMPLEXITY_BAND: [f64; 2] = [0.78, 0.95];
+
 /// The published row for `condition` at `threshold`, if the paper has one; a variant of a paper
 /// condition (`nao4-alt`, `nao4-wrist`) is compared with the row of the condition it models.
 pub fn paper_row(condition: &str, threshold: Threshold) -> Option<&'static Table3Row> {
