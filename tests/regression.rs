@@ -98,3 +98,79 @@ fn the_archived_study_gives_the_golden_paper_scale_tables() {
         assert_eq!(got, want, "{spec}: the paper-scale effect table moved");
     }
 }
+
+/// The figures in docs/ are this code's drawing of the archived runs (`cargo xtask figures`
+/// rewrites them; its manifest says where each comes from): checked for the cheap specs, a
+/// few seconds each, so that a change to the analysis or the plots that moves a documented
+/// figure cannot land without the figure.
+#[test]
+fn the_docs_figures_are_the_archived_runs_drawn_by_this_code() {
+    let scratch = Scratch::new("figures");
+    let out = crate::common::xtask()
+        .args([
+            "figures",
+            "--check",
+            "--spec",
+            "fig-nao2",
+            "--spec",
+            "fig-kuka2",
+        ])
+        .arg("--results")
+        .arg(scratch.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("7 figures compared; 0 specs skipped"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn figures_refuse_what_the_archive_cannot_give_and_say_which_runs_lack() {
+    let scratch = Scratch::new("figures-missing");
+    // A manifest naming a spec of which nothing is archived: skipped, named, exit non-zero,
+    // and the documented figure is not touched.
+    let manifest = scratch.path().join("figures.toml");
+    std::fs::write(
+        &manifest,
+        "[[figure]]\nfile = \"x.svg\"\nspec = \"experiments/other-sets/fig-nao2-fast-actor.toml\"\n",
+    )
+    .unwrap();
+    let out = crate::common::xtask()
+        .args(["figures"])
+        .arg("--manifest")
+        .arg(&manifest)
+        .arg("--results")
+        .arg(scratch.path().join("results"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("--no-train: 220 of 220 runs of fig-nao2-fast-actor are neither finished")
+            && stderr.contains("nao2 L=0 (20)")
+            && stderr.contains("1 specs could not be regenerated from the archive"),
+        "{stderr}"
+    );
+    assert!(!scratch.path().join("x.svg").exists());
+    // A malformed manifest names the file and what is allowed.
+    std::fs::write(
+        &manifest,
+        "[[figure]]\nfile = \"a/x.png\"\nspec = \"fig-nao2\"\n",
+    )
+    .unwrap();
+    let out = crate::common::xtask()
+        .args(["figures", "--check"])
+        .arg("--manifest")
+        .arg(&manifest)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success()
+            && stderr.contains("figures.toml: figure file \"a/x.png\" is not a plain .svg name"),
+        "{stderr}"
+    );
+}

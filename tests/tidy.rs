@@ -203,3 +203,52 @@ fn architecture_states_the_dependencies_the_manifests_declare() {
         "docs/ARCHITECTURE.md \"Dependencies point one way\" (left) vs the Cargo.toml files (right)"
     );
 }
+
+/// Every figure in docs/figures has a source in its manifest (`cargo xtask figures`), every
+/// manifest entry is a figure there, and every figure the docs show is one of them.
+#[test]
+fn every_figure_of_the_docs_has_its_source_in_the_figure_manifest() {
+    let dir = root().join("docs/figures");
+    let manifest: toml::Table = std::fs::read_to_string(dir.join("figures.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let listed: BTreeSet<String> = manifest["figure"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["file"].as_str().unwrap().to_owned())
+        .collect();
+    let mut svgs = Vec::new();
+    files(&dir, ".svg", &mut svgs);
+    let present: BTreeSet<String> = svgs
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(listed, present, "docs/figures and figures.toml disagree");
+    let mut docs = vec![root().join("README.md")];
+    files(&root().join("docs"), ".md", &mut docs);
+    let mut shown = BTreeSet::new();
+    for doc in &docs {
+        let text = std::fs::read_to_string(doc).unwrap();
+        for (i, _) in text.match_indices("figures/") {
+            let rest = &text[i + "figures/".len()..];
+            if let Some(end) = rest.find(".svg") {
+                let name = &rest[..end + 4];
+                if !name.contains(['/', ' ', ')', '(']) {
+                    shown.insert(name.to_owned());
+                }
+            }
+        }
+    }
+    assert!(
+        shown.len() > 10,
+        "found only {} figures shown: is the scan broken?",
+        shown.len()
+    );
+    let unlisted: Vec<&String> = shown.difference(&listed).collect();
+    assert!(
+        unlisted.is_empty(),
+        "figures shown in the docs but not in figures.toml: {unlisted:?}"
+    );
+}

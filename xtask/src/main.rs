@@ -6,6 +6,7 @@
 mod archive;
 mod bench;
 mod bless;
+mod figures;
 mod fk;
 mod paths;
 mod progress;
@@ -42,6 +43,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Hyperparameter search of the paper (Table 2) for one condition.
     Tune(tune::TuneArgs),
+    /// Regenerate docs/figures from the run archive (docs/figures/figures.toml), or check them.
+    Figures(figures::FiguresArgs),
     /// Rerun the CI regression spec (tests/regression.toml) and rewrite tests/golden/regression.csv.
     Bless,
 }
@@ -69,6 +72,7 @@ fn main() -> ExitCode {
         Command::Train(args) => train::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Bless => bless::run(),
+        Command::Figures(args) => figures::run(&args),
         Command::Tune(args) => tune::run(&args),
     };
     match result {

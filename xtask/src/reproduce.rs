@@ -56,6 +56,11 @@ pub struct ReproduceArgs {
     /// paths are relative to the workspace root); `--no-reuse` trains them anyway.
     #[arg(long, default_value = "archive")]
     archive: PathBuf,
+    /// Train nothing: take every run from the folder, `shared-runs/` or the archive and
+    /// analyse, or fail before training or analysing anything, naming the conditions and L whose runs are
+    /// missing (for regenerating figures and tables from the archive).
+    #[arg(long, conflicts_with_all = ["no_reuse", "partial", "status"])]
+    no_train: bool,
     /// Before anything else, retrain N of the spec's archived runs (spread across conditions
     /// and L) and fail unless each is bit for bit its archived record.
     #[arg(long, value_name = "N", conflicts_with_all = ["status", "partial"])]
@@ -178,6 +183,28 @@ pub fn spec_path(target: &str) -> Result<PathBuf> {
     Ok(p)
 }
 
+/// `cargo xtask reproduce <spec> --no-train --results <results>` at paper scale with the
+/// committed archive, for commands that regenerate outputs from it (`cargo xtask figures`).
+pub fn regenerate(spec: &Path, results: &Path) -> Result<()> {
+    let args = ReproduceArgs {
+        target: spec.display().to_string(),
+        scale: "paper".into(),
+        jobs: 0,
+        shard: None,
+        conditions: Vec::new(),
+        fresh: false,
+        no_reuse: false,
+        status: false,
+        partial: false,
+        results: results.to_path_buf(),
+        archive: PathBuf::from("archive"),
+        no_train: true,
+        verify: None,
+        report_json: None,
+    };
+    run(&args)
+}
+
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let results = paths::resolve(&args.results);
     let archive = open_archive(&paths::resolve(&args.archive))?;
@@ -255,6 +282,9 @@ fn run_spec(
         spec.epochs,
         store.dir().display()
     );
+    if args.no_train {
+        refuse_training(&spec, &store, args)?;
+    }
     let progress = std::env::var_os("CI").is_none() && std::io::stderr().is_terminal();
     let report = run_grid(
         &spec,
@@ -434,6 +464,33 @@ fn status(spec: &Spec, args: &ReproduceArgs, results: &Path, archive: &Arc<Archi
         );
     }
     Ok(())
+}
+
+/// `--no-train`: fails unless every selected run is finished, shared or archived.
+fn refuse_training(spec: &Spec, store: &Store, args: &ReproduceArgs) -> Result<()> {
+    let mut runs = feedfreq_bench_harness::grid::of_conditions(spec.runs(), &args.conditions)
+        .map_err(anyhow::Error::msg)?;
+    if let Some(shard) = args.shard {
+        runs = shard.select(&runs);
+    }
+    let groups = runner::grid_status(store, false, spec, &runs);
+    let missing: Vec<String> = groups
+        .iter()
+        .filter(|g| g.to_train > 0)
+        .map(|g| format!("{} L={} ({})", g.condition, g.schedule, g.to_train))
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let n: usize = groups.iter().map(|g| g.to_train).sum();
+    bail!(
+        "--no-train: {n} of {} runs of {} are neither finished in {} nor in shared-runs nor in the \
+         archive, by condition and L: {}; run without --no-train to train them",
+        runs.len(),
+        spec.name,
+        store.dir().display(),
+        missing.join(", ")
+    )
 }
 
 /// `--verify N`: retrains N archived runs of `spec` and fails unless each is bit for bit its
