@@ -281,7 +281,8 @@ impl ComplexityTable {
                 yes_no(checks[1]),
             );
         }
-        if !self.across.is_empty() {
+        // Across sets only where a task has several (one condition per task: the rows say it).
+        if self.across.iter().any(|a| a.sets > 1) {
             md.push('\n');
             md.push_str(&conclusions::to_markdown(&self.across));
         }
