@@ -55,3 +55,28 @@ fn descendant_sets_are_the_known_sets_read_the_descendants_way() {
         assert_eq!(read, want, "{condition}");
     }
 }
+
+/// A carried-variance variant changes one thing: the running TD variance starts small, where a
+/// trained agent's ends, instead of at the searched initial value.
+#[test]
+fn carried_variance_variants_change_only_the_initial_variance() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/hyperparams");
+    for condition in ["nao2", "kuka2"] {
+        let base = Hyperparams::load(&dir.join(format!("{condition}.toml"))).unwrap();
+        let variant =
+            Hyperparams::load(&dir.join(format!("variants/{condition}-carried-variance.toml")))
+                .unwrap();
+        assert!(
+            variant.initial_variance < base.initial_variance / 10.0,
+            "{condition}: {} against {}",
+            variant.initial_variance,
+            base.initial_variance
+        );
+        let want = Hyperparams {
+            provenance: variant.provenance.clone(),
+            initial_variance: variant.initial_variance,
+            ..base
+        };
+        assert_eq!(variant, want, "{condition}");
+    }
+}
