@@ -81,10 +81,19 @@ fn effect_sizes_stay_in_their_bands() {
 
 /// The archived paper-scale specs whose effect tables are pinned (all of table3's conditions
 /// once they are archived).
-pub const PAPER_GOLDEN: [&str; 3] = ["fig-nao2", "fig-kuka2", "fig-nao4"];
+pub const PAPER_GOLDEN: [&str; 4] = ["fig-nao2", "fig-kuka2", "fig-nao4", "fig-kuka4"];
 
 #[test]
 fn the_archived_study_gives_the_golden_paper_scale_tables() {
+    // `cargo xtask bless` rewrites every file of tests/golden/paper: they are this list.
+    let mut files: Vec<String> = std::fs::read_dir(root().join("tests/golden/paper"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    files.sort();
+    let mut want: Vec<String> = PAPER_GOLDEN.iter().map(|s| format!("{s}.csv")).collect();
+    want.sort();
+    assert_eq!(files, want, "tests/golden/paper against PAPER_GOLDEN");
     let scratch = Scratch::new("paper-golden");
     for spec in PAPER_GOLDEN {
         let path = root().join(format!("experiments/{spec}.toml"));

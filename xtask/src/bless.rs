@@ -33,8 +33,21 @@ pub fn run() -> Result<()> {
     std::fs::create_dir_all(golden.parent().expect("has parent"))?;
     std::fs::copy(&produced, &golden).with_context(|| format!("copying {}", produced.display()))?;
     eprintln!("blessed {}", golden.display());
-    // The paper-scale tables of the archived figures (tests/regression.rs, PAPER_GOLDEN).
-    for spec in ["fig-nao2", "fig-kuka2", "fig-nao4"] {
+    // The paper-scale tables of the archived figures: every golden file there is (the
+    // regression test checks that they are its PAPER_GOLDEN list).
+    let golden_dir = root.join("tests/golden/paper");
+    let mut specs: Vec<String> = std::fs::read_dir(&golden_dir)
+        .with_context(|| format!("reading {}", golden_dir.display()))?
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            e.file_name()
+                .to_str()
+                .and_then(|n| n.strip_suffix(".csv"))
+                .map(str::to_owned)
+        })
+        .collect();
+    specs.sort();
+    for spec in &specs {
         let status = Command::new(std::env::current_exe()?)
             .arg("reproduce")
             .arg(root.join(format!("experiments/{spec}.toml")))
