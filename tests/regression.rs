@@ -108,6 +108,56 @@ fn the_archived_study_gives_the_golden_paper_scale_tables() {
     }
 }
 
+/// `cargo xtask moves`: what re-reading fig-nao2's archived runs with free corrections moves
+/// against Table 3, the count REPRODUCING's disagreement list cites (8 → 25 agreeing cells; the
+/// 10 % row from L = 0.5 and the whole 5 % row come to agree).
+#[test]
+fn moves_counts_the_cells_a_change_turns_against_the_paper() {
+    let scratch = Scratch::new("moves");
+    let out = crate::common::xtask()
+        .args([
+            "moves",
+            "fig-nao2",
+            "experiments/step-axis/fig-nao2-kept.toml",
+            "--from-archive",
+        ])
+        .arg("--results")
+        .arg(scratch.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.starts_with(
+            "fig-nao2-kept against fig-nao2, cell by cell against Table 3: 50 cells in both, \
+             agreeing 8 → 25 (18 gained, 1 lost)."
+        ),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("| only_paper | 16 | 0 | 21 | 0 | 0 | 0 |"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("| nao2 | 5 | 0.9 | opposite_sign | same_sign |"),
+        "{stdout}"
+    );
+    // Unpairable grids are refused, not compared.
+    let out = crate::common::xtask()
+        .args(["moves", "fig-nao2", "fig-kuka2"])
+        .arg("--results")
+        .arg(scratch.path())
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("fig-kuka2-vs-paper.csv"), "{stderr}");
+}
+
 /// The figures in docs/ are this code's drawing of the archived runs (`cargo xtask figures`
 /// rewrites them; its manifest says where each comes from): checked for the cheap specs, a
 /// few seconds each, so that a change to the analysis or the plots that moves a documented

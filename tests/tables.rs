@@ -82,6 +82,7 @@ nao2 = [90]
             "tiny-b-thresholded.csv",
             "tiny-manifest.json",
             "tiny-robust.csv",
+            "tiny-vs-paper.csv",
             "tiny.csv"
         ]
     );
@@ -103,6 +104,7 @@ nao2 = [90]
             "tiny-poi-nao2.svg",
             "tiny-robust.csv",
             "tiny-robust.md",
+            "tiny-vs-paper.csv",
             "tiny-vs-paper.md",
             "tiny-vs-paper.svg",
             "tiny.csv",

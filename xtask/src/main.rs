@@ -8,6 +8,7 @@ mod bench;
 mod bless;
 mod figures;
 mod fk;
+mod moves;
 mod paths;
 mod progress;
 mod reproduce;
@@ -45,6 +46,8 @@ enum Command {
     Tune(tune::TuneArgs),
     /// Regenerate docs/figures from the run archive (docs/figures/figures.toml), or check them.
     Figures(figures::FiguresArgs),
+    /// What changing one thing moves against Table 3: two grids' comparisons, cell by cell.
+    Moves(moves::MovesArgs),
     /// Rerun the CI regression spec (tests/regression.toml) and rewrite tests/golden/regression.csv.
     Bless,
 }
@@ -74,6 +77,7 @@ fn main() -> ExitCode {
         Command::Bless => bless::run(),
         Command::Figures(args) => figures::run(&args),
         Command::Tune(args) => tune::run(&args),
+        Command::Moves(args) => moves::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

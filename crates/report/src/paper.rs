@@ -9,6 +9,7 @@
 //! condition, threshold and L, so a table3, a `fig-<condition>` or any variant of them gets the
 //! comparison written next to it.
 
+pub mod moves;
 pub mod table1;
 pub mod table2;
 
@@ -163,6 +164,24 @@ impl Agreement {
             (true, Some(p)) if (p.effect_pp > 0.0) == (ours.effect_pp > 0.0) => Agreement::SameSign,
             (true, Some(_)) => Agreement::OppositeSign,
         }
+    }
+
+    /// The agreement as a CSV field: `same_sign`, `neither_significant`, `only_paper`,
+    /// `only_ours`, `opposite_sign`, `not_reached`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Agreement::SameSign => "same_sign",
+            Agreement::NeitherSignificant => "neither_significant",
+            Agreement::OnlyPaper => "only_paper",
+            Agreement::OnlyOurs => "only_ours",
+            Agreement::OppositeSign => "opposite_sign",
+            Agreement::NotReached => "not_reached",
+        }
+    }
+
+    /// The cell agrees with the paper: significant with the same sign in both, or in neither.
+    pub fn agrees(self) -> bool {
+        matches!(self, Agreement::SameSign | Agreement::NeitherSignificant)
     }
 
     pub(crate) fn title(self) -> &'static str {
@@ -320,6 +339,45 @@ impl PaperComparison {
                 let _ = write!(s, " {ours} / {}{flag} |", paper_text(cell.paper));
             }
             s.push('\n');
+        }
+        s
+    }
+
+    /// Every compared cell, one line each: our condition and the paper's it is compared with,
+    /// ours (effect, p; empty where the threshold was not
+    /// reached), the paper's (effect and level `p<0.05` / `p<0.001`; empty where it prints
+    /// "-") and the agreement ([`Agreement::key`]), for scripts that compare two grids cell by
+    /// cell.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from(
+            "condition,paper_condition,threshold_percent,ask_likelihood,effect_pp,p_value,paper_effect_pp,paper_significance,agreement\n",
+        );
+        for row in &self.rows {
+            for cell in &row.cells {
+                let (effect, p) = cell
+                    .ours
+                    .as_ref()
+                    .map_or((String::new(), String::new()), |c| {
+                        (c.effect_pp.to_string(), c.p_value.to_string())
+                    });
+                let (paper_effect, level) = cell.paper.map_or((String::new(), ""), |p| {
+                    let level = match p.level {
+                        Level::Highly => "p<0.001",
+                        Level::Significant => "p<0.05",
+                    };
+                    (p.effect_pp.to_string(), level)
+                });
+                let paper_condition =
+                    feedfreq_kinematics::paper_condition(&row.condition).unwrap_or("");
+                let _ = writeln!(
+                    s,
+                    "{},{paper_condition},{},{},{effect},{p},{paper_effect},{level},{}",
+                    row.condition,
+                    row.threshold.label(),
+                    cell.label,
+                    cell.agreement.key()
+                );
+            }
         }
         s
     }
@@ -512,6 +570,20 @@ mod tests {
             "{}",
             cmp.summary()
         );
+        let csv = cmp.to_csv();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(
+            lines,
+            [
+                "condition,paper_condition,threshold_percent,ask_likelihood,effect_pp,p_value,paper_effect_pp,paper_significance,agreement",
+                "nao4,nao4,best,0.5,-0.65,0.0005,,,only_ours",
+                "nao4,nao4,best,0.99,4.11,0.0001,3.19,p<0.001,same_sign",
+                "nao4,nao4,3,0.5,,,,,not_reached",
+                "nao4,nao4,3,0.99,,,1.88,p<0.05,not_reached",
+            ]
+        );
+        let agreeing = Agreement::ALL.iter().filter(|a| a.agrees()).count();
+        assert_eq!(agreeing, 2);
         // A one-cell "best" table of `condition` at L = 0.5.
         let best_only = |condition: &str| EffectTable {
             columns: vec!["0.5".into()],

@@ -173,6 +173,7 @@ pub fn write(
     )?;
     if let Some(cmp) = &analysis.comparison {
         out.write(dir.join(format!("{name}-vs-paper.md")), &cmp.to_markdown())?;
+        out.write(dir.join(format!("{name}-vs-paper.csv")), &cmp.to_csv())?;
         let title = format!("{name} against the paper's Table 3");
         out.plot(dir.join(format!("{name}-vs-paper.svg")), |path| {
             plot::agreement(path, &title, cmp)
