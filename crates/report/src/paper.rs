@@ -7,7 +7,8 @@
 //! given only where a two-sided Wilcoxon rank-sum test found p < 0.05 (◆) or p < 0.001 (★).
 //! [`compare`] reads an effect table of ours against it, cell by cell, wherever both have the
 //! condition, threshold and L, so a table3, a `fig-<condition>` or any variant of them gets the
-//! comparison written next to it.
+//! comparison written next to it (`<spec>-vs-paper.md`, `.csv`, `.svg`); [`moves`] reads two
+//! such CSVs side by side (what changing one thing turns into agreement or out of it).
 
 pub mod moves;
 pub mod table1;
