@@ -80,6 +80,27 @@ fn legend<'a: 'b, 'b, X: Ranged, Y: Ranged>(
         .draw()
 }
 
+/// Width of the legend column beside a thresholded figure's plot (pixels).
+const LEGEND_COLUMN: u32 = 110;
+
+/// A legend drawn in its own column beside the plot, one line and label per series, so that
+/// it can never cover a point (the thresholded figure's points and stars reach every corner
+/// of the plot: KUKA 7 DoF's high L sit at the upper right, its low L at the lower left).
+fn legend_column(
+    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    entries: &[(String, RGBAColor)],
+    top: i32,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let font =
+        TextStyle::from(("sans-serif", 14).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    for (i, (label, c)) in entries.iter().enumerate() {
+        let y = top + 22 * i as i32;
+        area.draw(&PathElement::new(vec![(8, y), (32, y)], c.stroke_width(2)))?;
+        area.draw(&Text::new(label.clone(), (40, y), font.clone()))?;
+    }
+    Ok(())
+}
+
 /// Lowest failure rate shown on log axes; a zero failure rate is drawn at the axis bottom.
 const FLOOR: f64 = 1e-3;
 
@@ -196,15 +217,16 @@ pub fn thresholded(
     series: &[ThresholdSeries],
 ) -> PlotResult {
     let e = err(path);
-    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    let root = SVGBackend::new(path, (900 + LEGEND_COLUMN, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
+    let (plot_area, legend_area) = root.split_horizontally(900);
     let top = series
         .iter()
         .flat_map(|s| s.mean.iter().zip(&s.sem).map(|(m, e)| m + e))
         .fold(0.0f64, f64::max)
         * 100.0;
     let n = labels.len();
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(&plot_area)
         .caption(title, ("sans-serif", 22))
         .margin(15)
         .x_label_area_size(45)
@@ -220,6 +242,7 @@ pub fn thresholded(
         .draw()
         .map_err(&e)?;
     let k = series.len();
+    let mut entries = Vec::with_capacity(k);
     for (j, s) in series.iter().enumerate() {
         let c = Palette99::pick(j).to_rgba();
         let pts: Vec<(f64, f64)> = s
@@ -230,13 +253,13 @@ pub fn thresholded(
             .collect();
         chart
             .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
-            .map_err(&e)?
-            .label(if s.label == "best" {
-                "best".to_owned()
-            } else {
-                format!("{} %", s.label)
-            })
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            .map_err(&e)?;
+        let label = if s.label == "best" {
+            "best".to_owned()
+        } else {
+            format!("{} %", s.label)
+        };
+        entries.push((label, c));
         chart
             .draw_series(s.mean.iter().zip(&s.sem).enumerate().map(|(i, (m, se))| {
                 ErrorBar::new_vertical(
@@ -267,7 +290,7 @@ pub fn thresholded(
             }
         }
     }
-    legend(&mut chart, SeriesLabelPosition::MiddleRight).map_err(&e)?;
+    legend_column(&legend_area, &entries, 60).map_err(&e)?;
     root.present().map_err(&e)
 }
 
@@ -602,6 +625,40 @@ mod tests {
             "not reached",
         ] {
             assert!(svg.contains(text), "{text} missing");
+        }
+    }
+
+    #[test]
+    fn thresholded_legend_sits_beside_the_plot() {
+        // Points in every corner, as KUKA 7 DoF has them: no legend position inside the plot
+        // would be free, so the labels must lie right of the plot's 900 pixels.
+        let labels: Vec<String> = ["0", "0.5", "0.99"].map(String::from).into();
+        let series = ["50", "10", "best"].map(|label| ThresholdSeries {
+            label: label.into(),
+            mean: vec![0.05, 0.5, 0.9],
+            sem: vec![0.01, 0.02, 0.05],
+            significance: vec![None, Some((1e-4, false)), Some((0.01, true))],
+        });
+        let path =
+            std::env::temp_dir().join(format!("feedfreq-thresholded-{}.svg", std::process::id()));
+        thresholded(&path, "test", &labels, &series).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        for label in ["50 %", "10 %", "best"] {
+            let at = svg
+                .find(&format!(">\n{label}\n</text>"))
+                .unwrap_or_else(|| panic!("{label} missing"));
+            let tag = &svg[svg[..at].rfind("<text").unwrap()..at];
+            let x: f64 = tag
+                .split("x=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert!(x > 900.0, "{label} at x = {x}, inside the plot");
         }
     }
 
