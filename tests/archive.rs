@@ -69,7 +69,10 @@ fn archived_runs_are_taken_verified_and_never_reused_across_numerics() {
 
     // Added once; a second add finds nothing new and writes no second batch.
     add(&trained, &archive);
-    assert_eq!(batches(&archive), [Path::new("fig-nao2/quick-1.jsonl.gz")]);
+    assert_eq!(
+        batches(&archive),
+        [Path::new("fig-nao2/quick-1.columns.gz")]
+    );
     add(&trained, &archive);
     assert_eq!(batches(&archive).len(), 1);
     let index = Archive::open(&archive).unwrap();
@@ -145,12 +148,13 @@ fn archived_runs_are_taken_verified_and_never_reused_across_numerics() {
         scale: "quick".into(),
         commit: "test".into(),
         runs: 0,
+        columns: Vec::new(),
     };
     std::fs::create_dir_all(stale.join("fig-nao2")).unwrap();
     let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
     std::io::Write::write_all(&mut gz, serde_json::to_string(&header).unwrap().as_bytes()).unwrap();
     std::fs::write(
-        stale.join("fig-nao2/quick-1.jsonl.gz"),
+        stale.join("fig-nao2/quick-1.columns.gz"),
         gz.finish().unwrap(),
     )
     .unwrap();

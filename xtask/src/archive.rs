@@ -1,4 +1,5 @@
-//! `cargo xtask archive`: add a spec's finished runs to the committed run archive, or list it.
+//! `cargo xtask archive`: add a spec's finished runs to the committed run archive, list it, or
+//! repack its version-1 batches in the columnar layout.
 //! The format and its invariants are `feedfreq_bench_harness::archive`'s.
 
 use crate::{paths, reproduce};
@@ -19,11 +20,18 @@ pub struct ArchiveArgs {
 #[derive(clap::Subcommand, Debug)]
 enum ArchiveCommand {
     /// Add the finished runs of a spec's results folder that the archive lacks, as a new batch
-    /// `archive/<spec>/<scale>-<n>.jsonl.gz`. Refuses unless the code is committed (the batch
+    /// `archive/<spec>/<scale>-<n>.columns.gz`. Refuses unless the code is committed (the batch
     /// names the commit) and a sample of the runs retrains bit for bit.
     Add(AddArgs),
     /// List the archive's batches: spec, scale, runs, numerics version, commit.
     List {
+        #[arg(long, default_value = "archive")]
+        archive: PathBuf,
+    },
+    /// Rewrite every version-1 batch (`*.jsonl.gz`, JSON Lines) in the columnar version-2
+    /// layout (`*.columns.gz`, about half the size), record for record: each new batch is read
+    /// back and compared with the old one before the old file is removed.
+    Repack {
         #[arg(long, default_value = "archive")]
         archive: PathBuf,
     },
@@ -57,7 +65,33 @@ pub fn run(args: &ArchiveArgs) -> Result<()> {
     match &args.command {
         ArchiveCommand::Add(add_args) => add(add_args),
         ArchiveCommand::List { archive } => list(&paths::resolve(archive)),
+        ArchiveCommand::Repack { archive } => repack(&paths::resolve(archive)),
     }
+}
+
+fn repack(dir: &Path) -> Result<()> {
+    let done = feedfreq_bench_harness::archive::repack(dir)?;
+    let (mut before, mut after, mut runs) = (0, 0, 0);
+    for r in &done {
+        eprintln!(
+            "repacked {} -> {} ({} runs, {:.2} -> {:.2} MiB)",
+            r.from.strip_prefix(dir).unwrap_or(&r.from).display(),
+            r.to.strip_prefix(dir).unwrap_or(&r.to).display(),
+            r.runs,
+            r.bytes_before as f64 / 1048576.0,
+            r.bytes_after as f64 / 1048576.0
+        );
+        before += r.bytes_before;
+        after += r.bytes_after;
+        runs += r.runs;
+    }
+    eprintln!(
+        "{} batches, {runs} runs repacked: {:.1} -> {:.1} MiB",
+        done.len(),
+        before as f64 / 1048576.0,
+        after as f64 / 1048576.0
+    );
+    Ok(())
 }
 
 fn list(dir: &Path) -> Result<()> {

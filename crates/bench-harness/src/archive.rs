@@ -1,12 +1,16 @@
 //! The run archive: finished runs committed to the repository, so that a fresh clone analyses
 //! the paper-scale study without training it.
 //!
-//! Layout: `archive/<spec>/<scale>-<n>.jsonl.gz`, one *batch* per file, written once and never
-//! rewritten (a later addition is a new batch, so history grows by the new runs only). A batch
-//! is gzip (deterministic: no name, mtime 0) of JSON Lines: first a [`BatchHeader`], then one
-//! [`ArchivedRun`] per line, in run-key order. A record is exactly what a results folder's run
-//! file holds ([`RunRecord`]: per-epoch metrics, the untrained evaluation, spec and run
-//! identity, software and numerics versions), under its run hash.
+//! Layout: `archive/<spec>/<scale>-<n>.columns.gz`, one *batch* per file, written once and
+//! never rewritten (a later addition is a new batch, so history grows by the new runs only;
+//! [`repack`] is the one exception: it rewrote the version-1 batches in the version-2 layout,
+//! record for record). A batch is gzip (deterministic: no name, mtime 0) of a [`BatchHeader`]
+//! line, then the runs in run-key order: version 2 (`.columns.gz`, written today) as the
+//! columnar layout of [`columns`] (a JSON line per run without its epochs, then the epochs'
+//! metrics column by column as raw 64-bit values, about half the size of version 1), version 1
+//! (`.jsonl.gz`, still read) as one [`ArchivedRun`] JSON line per run. A record is exactly what
+//! a results folder's run file holds ([`RunRecord`]: per-epoch metrics, the untrained
+//! evaluation, spec and run identity, software and numerics versions), under its run hash.
 //!
 //! Use: [`crate::store::Store::with_archive`] makes a store take archived runs by run hash
 //! exactly as it takes `shared-runs/`. Only batches of this build's
@@ -21,13 +25,25 @@ use flate2::Compression;
 use flate2::read::GzDecoder;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
+
+pub mod columns;
 
 /// The `format` field of every batch header.
 pub const FORMAT: &str = "feedfreq-run-archive";
-/// Version of the batch layout (not of the numbers: see [`crate::NUMERICS_VERSION`]).
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the batch layout written today (not of the numbers: see
+/// [`crate::NUMERICS_VERSION`]): 2, columnar; version 1 (JSON Lines) is still read.
+pub const FORMAT_VERSION: u32 = 2;
+/// File name ending of a batch of each layout version.
+pub const EXTENSION: &str = ".columns.gz";
+pub const EXTENSION_V1: &str = ".jsonl.gz";
+
+/// Whether `path` names a batch file (of either layout).
+pub fn is_batch(path: &Path) -> bool {
+    let name = path.to_string_lossy();
+    name.ends_with(EXTENSION) || name.ends_with(EXTENSION_V1)
+}
 
 /// The first line of a batch.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -42,8 +58,11 @@ pub struct BatchHeader {
     /// The git commit the runs were added from (the code that trained them, checked by
     /// retraining a sample before they were added).
     pub commit: String,
-    /// Number of run lines that follow.
+    /// Number of runs that follow.
     pub runs: usize,
+    /// Version 2: the epoch columns, in the order of the column section.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub columns: Vec<columns::Column>,
 }
 
 /// One run line of a batch.
@@ -103,7 +122,7 @@ pub struct Archive {
     stale: Vec<StaleBatch>,
 }
 
-/// The batch files under `dir` (`*.jsonl.gz` one level down), sorted.
+/// The batch files under `dir` (`*.columns.gz` and `*.jsonl.gz` one level down), sorted.
 fn batch_files(dir: &Path) -> Result<Vec<PathBuf>, ArchiveError> {
     let mut files = Vec::new();
     let Ok(specs) = std::fs::read_dir(dir) else {
@@ -116,7 +135,7 @@ fn batch_files(dir: &Path) -> Result<Vec<PathBuf>, ArchiveError> {
         }
         for entry in std::fs::read_dir(&spec).map_err(|e| io(&spec, e))? {
             let path = entry.map_err(|e| io(&spec, e))?.path();
-            if path.to_string_lossy().ends_with(".jsonl.gz") {
+            if is_batch(&path) {
                 files.push(path);
             }
         }
@@ -128,23 +147,30 @@ fn batch_files(dir: &Path) -> Result<Vec<PathBuf>, ArchiveError> {
 /// Reads one batch: its header and, if it is of this build's numerics version, its runs.
 pub fn read_batch(path: &Path) -> Result<(BatchHeader, Vec<ArchivedRun>), ArchiveError> {
     let file = std::fs::File::open(path).map_err(|e| io(path, e))?;
-    let mut lines = BufReader::new(GzDecoder::new(file)).lines();
+    let mut reader = BufReader::new(GzDecoder::new(file));
     let corrupt = |line: usize, message: String| ArchiveError::Corrupt {
         path: path.display().to_string(),
         line,
         message,
     };
-    let first = lines
-        .next()
-        .ok_or_else(|| corrupt(1, "empty batch (no header)".into()))?
-        .map_err(|e| corrupt(1, e.to_string()))?;
+    // Lines are read one by one (not with `lines()`), so that a version-2 batch's binary
+    // column section can follow its JSON lines in the same stream.
+    let mut read_line = |n: usize| -> Result<Option<String>, ArchiveError> {
+        let mut line = String::new();
+        match reader.read_line(&mut line) {
+            Ok(0) => Ok(None),
+            Ok(_) => Ok(Some(line.trim_end_matches('\n').to_owned())),
+            Err(e) => Err(corrupt(n, e.to_string())),
+        }
+    };
+    let first = read_line(1)?.ok_or_else(|| corrupt(1, "empty batch (no header)".into()))?;
     let header: BatchHeader =
         serde_json::from_str(&first).map_err(|e| corrupt(1, format!("header: {e}")))?;
-    if header.format != FORMAT || header.format_version != FORMAT_VERSION {
+    if header.format != FORMAT || !(1..=FORMAT_VERSION).contains(&header.format_version) {
         return Err(corrupt(
             1,
             format!(
-                "format {} version {}, this build reads {FORMAT} version {FORMAT_VERSION}",
+                "format {} version {}, this build reads {FORMAT} versions 1 to {FORMAT_VERSION}",
                 header.format, header.format_version
             ),
         ));
@@ -152,12 +178,50 @@ pub fn read_batch(path: &Path) -> Result<(BatchHeader, Vec<ArchivedRun>), Archiv
     if header.numerics != crate::NUMERICS_VERSION {
         return Ok((header, Vec::new()));
     }
-    let mut runs = Vec::with_capacity(header.runs);
-    for (i, line) in lines.enumerate() {
+    let runs = if header.format_version == 1 {
+        let mut runs = Vec::with_capacity(header.runs);
+        let mut n = 2;
+        while let Some(line) = read_line(n)? {
+            let run: ArchivedRun =
+                serde_json::from_str(&line).map_err(|e| corrupt(n, e.to_string()))?;
+            runs.push(run);
+            n += 1;
+        }
+        runs
+    } else {
+        let mut metas = Vec::with_capacity(header.runs);
+        for n in 2..header.runs + 2 {
+            let line = read_line(n)?.ok_or_else(|| {
+                corrupt(
+                    n,
+                    format!(
+                        "the header announces {} runs, the batch holds {}",
+                        header.runs,
+                        n - 2
+                    ),
+                )
+            })?;
+            let meta: columns::RunMeta =
+                serde_json::from_str(&line).map_err(|e| corrupt(n, e.to_string()))?;
+            metas.push(meta);
+        }
+        let mut data = Vec::new();
+        reader
+            .read_to_end(&mut data)
+            .map_err(|e| corrupt(header.runs + 2, e.to_string()))?;
+        let section = |e: String| corrupt(header.runs + 2, format!("column section: {e}"));
+        columns::decode(&header.columns, metas, &data)
+            .map_err(section)?
+            .into_iter()
+            .map(|(run_hash, record)| {
+                serde_json::from_value(record)
+                    .map(|record| ArchivedRun { run_hash, record })
+                    .map_err(|e| section(e.to_string()))
+            })
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    for (i, run) in runs.iter().enumerate() {
         let n = i + 2;
-        let line = line.map_err(|e| corrupt(n, e.to_string()))?;
-        let run: ArchivedRun =
-            serde_json::from_str(&line).map_err(|e| corrupt(n, e.to_string()))?;
         if run.record.numerics != header.numerics {
             return Err(corrupt(
                 n,
@@ -167,7 +231,6 @@ pub fn read_batch(path: &Path) -> Result<(BatchHeader, Vec<ArchivedRun>), Archiv
                 ),
             ));
         }
-        runs.push(run);
     }
     if runs.len() != header.runs {
         return Err(corrupt(
@@ -259,7 +322,7 @@ impl Archive {
     }
 
     /// Writes `runs` (run hash, record; every record of this numerics version) as a new batch
-    /// of `spec` at `scale`, `archive/<spec>/<scale>-<n>.jsonl.gz` with the next free `n`, and
+    /// of `spec` at `scale`, `archive/<spec>/<scale>-<n>.columns.gz` with the next free `n`, and
     /// returns its path. Runs already archived must not be passed again (see
     /// [`Archive::contains`]); an empty list writes nothing and returns `None`.
     pub fn write_batch(
@@ -275,33 +338,113 @@ impl Archive {
         runs.sort_by(|a, b| a.record.key.cmp(&b.record.key));
         let folder = dir.join(spec);
         std::fs::create_dir_all(&folder).map_err(|e| io(&folder, e))?;
-        let path = (1..)
-            .map(|n| folder.join(format!("{scale}-{n}.jsonl.gz")))
-            .find(|p| !p.exists())
-            .expect("some number is free");
-        let header = BatchHeader {
-            format: FORMAT.into(),
-            format_version: FORMAT_VERSION,
-            numerics: crate::NUMERICS_VERSION,
-            spec: spec.into(),
-            scale: scale.into(),
-            commit: commit.into(),
-            runs: runs.len(),
+        let taken = |n: usize| {
+            [EXTENSION, EXTENSION_V1]
+                .iter()
+                .any(|ext| folder.join(format!("{scale}-{n}{ext}")).exists())
         };
-        let mut text = serde_json::to_string(&header).expect("header serialises");
-        text.push('\n');
-        for run in &runs {
-            text.push_str(&serde_json::to_string(run).expect("run serialises"));
-            text.push('\n');
-        }
-        let mut gz = flate2::GzBuilder::new()
-            .mtime(0)
-            .write(Vec::new(), Compression::best());
-        gz.write_all(text.as_bytes()).map_err(|e| io(&path, e))?;
-        let bytes = gz.finish().map_err(|e| io(&path, e))?;
+        let n = (1..).find(|&n| !taken(n)).expect("some number is free");
+        let path = folder.join(format!("{scale}-{n}{EXTENSION}"));
+        let bytes = encode_batch(spec, scale, commit, &runs).map_err(|e| io(&path, e))?;
         crate::store::write_atomic(&path, &bytes).map_err(|e| io(&path, e))?;
         Ok(Some(path))
     }
+}
+
+/// A version-2 batch of `runs` (in the order given) as gzip bytes.
+fn encode_batch(
+    spec: &str,
+    scale: &str,
+    commit: &str,
+    runs: &[ArchivedRun],
+) -> Result<Vec<u8>, String> {
+    let values: Vec<(String, serde_json::Value)> = runs
+        .iter()
+        .map(|r| {
+            let record = serde_json::to_value(&r.record).expect("a record serialises");
+            (r.run_hash.clone(), record)
+        })
+        .collect();
+    let encoded = columns::encode(&values)?;
+    let header = BatchHeader {
+        format: FORMAT.into(),
+        format_version: FORMAT_VERSION,
+        numerics: crate::NUMERICS_VERSION,
+        spec: spec.into(),
+        scale: scale.into(),
+        commit: commit.into(),
+        runs: runs.len(),
+        columns: encoded.columns,
+    };
+    let mut text = serde_json::to_string(&header).expect("header serialises");
+    text.push('\n');
+    for meta in &encoded.metas {
+        text.push_str(&serde_json::to_string(meta).expect("a run line serialises"));
+        text.push('\n');
+    }
+    let mut gz = flate2::GzBuilder::new()
+        .mtime(0)
+        .write(Vec::new(), Compression::best());
+    gz.write_all(text.as_bytes()).map_err(|e| e.to_string())?;
+    gz.write_all(&encoded.data).map_err(|e| e.to_string())?;
+    gz.finish().map_err(|e| e.to_string())
+}
+
+/// What [`repack`] did to one batch.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Repacked {
+    pub from: PathBuf,
+    pub to: PathBuf,
+    pub runs: usize,
+    pub bytes_before: u64,
+    pub bytes_after: u64,
+}
+
+/// Rewrites every version-1 batch under `dir` of this build's numerics version in the
+/// version-2 layout, keeping its header (spec, scale, commit) and its runs in their order, then
+/// removes the old file. Each new batch is read back and compared record for record with the
+/// old one before the old one goes. Batches of other numerics versions are left as they are
+/// (they stay readable, and are never reused anyway).
+pub fn repack(dir: &Path) -> Result<Vec<Repacked>, ArchiveError> {
+    let mut done = Vec::new();
+    for from in batch_files(dir)? {
+        if !from.to_string_lossy().ends_with(EXTENSION_V1) {
+            continue;
+        }
+        let (header, runs) = read_batch(&from)?;
+        if header.numerics != crate::NUMERICS_VERSION {
+            continue;
+        }
+        let to = PathBuf::from(
+            from.to_string_lossy()
+                .replace(EXTENSION_V1, EXTENSION)
+                .to_string(),
+        );
+        if to.exists() {
+            return Err(io(&to, "exists already; not overwritten"));
+        }
+        let bytes = encode_batch(&header.spec, &header.scale, &header.commit, &runs)
+            .map_err(|e| io(&from, e))?;
+        crate::store::write_atomic(&to, &bytes).map_err(|e| io(&to, e))?;
+        let (back_header, back) = read_batch(&to)?;
+        if back != runs || back_header.commit != header.commit {
+            let _ = std::fs::remove_file(&to);
+            return Err(io(
+                &from,
+                "the repacked batch does not read back record for record",
+            ));
+        }
+        let bytes_before = std::fs::metadata(&from).map_err(|e| io(&from, e))?.len();
+        std::fs::remove_file(&from).map_err(|e| io(&from, e))?;
+        done.push(Repacked {
+            from,
+            to,
+            runs: runs.len(),
+            bytes_before,
+            bytes_after: bytes.len() as u64,
+        });
+    }
+    Ok(done)
 }
 
 /// `n` of `keys` spread across conditions and schedules, deterministically: the keys are
@@ -366,7 +509,24 @@ mod tests {
                 positioning_error: 1.0 / 3.0,
                 mean_episode_length: 20.0,
             },
-            epochs: Vec::new(),
+            epochs: (1..=3)
+                .map(|epoch| feedfreq_cacla::EpochMetrics {
+                    epoch,
+                    cumulative_steps: 1000 * u64::from(epoch),
+                    failure_rate: rate / f64::from(epoch),
+                    positioning_error: 1.0 / 7.0,
+                    test_mean_episode_length: 50.0,
+                    ask_likelihood: 0.5,
+                    train_failure_rate: 0.25,
+                    train_mean_episode_length: 12.5,
+                    consultations: 10,
+                    mistakes: 3,
+                    undone_fraction: 0.003,
+                    validation_failure_rate: (epoch == 2).then_some(0.1),
+                    validation_positioning_error: None,
+                    capacity: None,
+                })
+                .collect(),
         }
     }
 
@@ -393,7 +553,7 @@ mod tests {
         let p1 = Archive::write_batch(&dir, "fig-x", "paper", "abc", runs.clone())
             .unwrap()
             .unwrap();
-        assert!(p1.ends_with("fig-x/paper-1.jsonl.gz"));
+        assert!(p1.ends_with("fig-x/paper-1.columns.gz"));
         let archive = Archive::open(&dir).unwrap();
         assert_eq!(archive.len(), 2);
         assert_eq!(archive.get("a"), Some(&runs[1].record));
@@ -403,7 +563,7 @@ mod tests {
         let p2 = Archive::write_batch(&dir, "fig-x", "paper", "abc", runs)
             .unwrap()
             .unwrap();
-        assert!(p2.ends_with("fig-x/paper-2.jsonl.gz"));
+        assert!(p2.ends_with("fig-x/paper-2.columns.gz"));
         assert_eq!(std::fs::read(&p1).unwrap(), std::fs::read(&p2).unwrap());
         // ... and identical duplicates are no conflict.
         assert_eq!(Archive::open(&dir).unwrap().len(), 2);
@@ -424,14 +584,16 @@ mod tests {
     }
 
     fn header(numerics: u32, runs: usize) -> String {
+        // Version 1: JSON Lines, which these tests write by hand.
         serde_json::to_string(&BatchHeader {
             format: FORMAT.into(),
-            format_version: FORMAT_VERSION,
+            format_version: 1,
             numerics,
             spec: "fig-x".into(),
             scale: "paper".into(),
             commit: "abc".into(),
             runs,
+            columns: Vec::new(),
         })
         .unwrap()
     }
@@ -513,6 +675,90 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
         // No folder at all: an empty archive.
         assert!(Archive::open(&dir).unwrap().is_empty());
+    }
+
+    #[test]
+    fn a_damaged_column_section_is_an_error_naming_the_file() {
+        let dir = temp("damage-v2");
+        let runs = vec![ArchivedRun {
+            run_hash: "a".into(),
+            record: record(key("nao2", "0", 1), 0.5),
+        }];
+        let path = Archive::write_batch(&dir, "fig-x", "paper", "abc", runs)
+            .unwrap()
+            .unwrap();
+        // Cut the decompressed stream short and recompress it.
+        let mut text = Vec::new();
+        GzDecoder::new(std::fs::File::open(&path).unwrap())
+            .read_to_end(&mut text)
+            .unwrap();
+        let mut gz = flate2::GzBuilder::new()
+            .mtime(0)
+            .write(Vec::new(), Compression::fast());
+        gz.write_all(&text[..text.len() - 5]).unwrap();
+        std::fs::write(&path, gz.finish().unwrap()).unwrap();
+        match Archive::open(&dir) {
+            Err(ArchiveError::Corrupt {
+                path: p,
+                line,
+                message,
+            }) => {
+                assert!(p.ends_with("paper-1.columns.gz"));
+                assert_eq!(line, 3);
+                assert!(message.contains("column section"), "{message}");
+            }
+            other => panic!("expected a corrupt-section error, got {other:?}"),
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn repack_rewrites_version_1_batches_record_for_record() {
+        let dir = temp("repack");
+        let runs = [
+            ArchivedRun {
+                run_hash: "a".into(),
+                record: record(key("nao2", "0", 1), 0.1 + 0.2),
+            },
+            ArchivedRun {
+                run_hash: "b".into(),
+                record: record(key("nao2", "0.5", 1), 1.0 / 3.0),
+            },
+        ];
+        let lines: Vec<String> = runs
+            .iter()
+            .map(|r| serde_json::to_string(r).unwrap())
+            .collect();
+        let v1 = dir.join("fig-x/paper-1.jsonl.gz");
+        write_raw(
+            &v1,
+            &format!(
+                "{}\n{}\n",
+                header(crate::NUMERICS_VERSION, 2),
+                lines.join("\n")
+            ),
+        );
+        let stale = dir.join("fig-y/paper-1.jsonl.gz");
+        write_raw(
+            &stale,
+            &format!("{}\n", header(crate::NUMERICS_VERSION + 1, 0)),
+        );
+        let before = Archive::open(&dir).unwrap();
+        let done = repack(&dir).unwrap();
+        assert_eq!(done.len(), 1);
+        assert_eq!(done[0].to, dir.join("fig-x/paper-1.columns.gz"));
+        assert_eq!(done[0].runs, 2);
+        assert!(!v1.exists() && stale.exists());
+        let after = Archive::open(&dir).unwrap();
+        for r in &runs {
+            assert_eq!(after.get(&r.run_hash), Some(&r.record));
+            assert_eq!(after.get(&r.run_hash), before.get(&r.run_hash));
+        }
+        assert_eq!(after.batches()[0].header.commit, "abc");
+        assert_eq!(after.batches()[0].header.format_version, FORMAT_VERSION);
+        // Nothing left to repack.
+        assert!(repack(&dir).unwrap().is_empty());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -1150,7 +1150,7 @@ mod tests {
     /// The spec hash is the canonical JSON of the resolved spec; every results folder and
     /// archived record names it, so a change of how `Spec` is laid out in memory must not move
     /// it. Pinned: the two archived specs' hashes as their records carry them
-    /// (`archive/<spec>/paper-1.jsonl.gz`), a sets spec and a spec with every training key.
+    /// (`archive/<spec>/paper-1.columns.gz`), a sets spec and a spec with every training key.
     #[test]
     fn spec_hashes_stay_put() {
         let shipped = |path: &str, scale| {

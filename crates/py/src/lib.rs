@@ -595,13 +595,13 @@ fn thresholded(
         .collect()
 }
 
-/// The runs of a run-archive batch (`*.jsonl.gz`) or of a results folder (every run record
-/// file below it) as `runs.csv` text. Run hashes come from the archive; a folder's records do
+/// The runs of a run-archive batch (`*.columns.gz`, or `*.jsonl.gz` of layout version 1) or of
+/// a results folder (every run record file below it) as `runs.csv` text. Run hashes come from the archive; a folder's records do
 /// not carry theirs, so the column is empty for them.
 #[pyfunction]
 fn runs_csv_of(path: &str) -> PyResult<String> {
     let p = Path::new(path);
-    if path.ends_with(".jsonl.gz") {
+    if feedfreq_bench_harness::archive::is_batch(p) {
         let (header, runs) = read_batch(p).map_err(|e| value_error(e.to_string()))?;
         if header.numerics != NUMERICS_VERSION {
             return Err(value_error(format!(
@@ -616,7 +616,7 @@ fn runs_csv_of(path: &str) -> PyResult<String> {
     }
     if !p.is_dir() {
         return Err(value_error(format!(
-            "{path}: neither a results folder nor a run-archive batch (*.jsonl.gz)"
+            "{path}: neither a results folder nor a run-archive batch (*.columns.gz, *.jsonl.gz)"
         )));
     }
     let mut files = Vec::new();

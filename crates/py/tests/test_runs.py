@@ -9,7 +9,7 @@ import feedfreq
 from conftest import REPO
 
 pd = pytest.importorskip("pandas")
-BATCH = REPO / "archive" / "fig-adaptive" / "paper-1.jsonl.gz"
+BATCH = REPO / "archive" / "fig-adaptive" / "paper-1.columns.gz"
 
 
 def test_an_archive_batch_loads_as_the_long_format():
@@ -50,7 +50,8 @@ def test_bad_paths_raise_value_errors(tmp_path):
     (tmp_path / "broken.json").write_text("{not json")
     with pytest.raises(ValueError, match="broken.json"):
         feedfreq.load_runs(tmp_path)
-    bad = tmp_path / "bad.jsonl.gz"
-    bad.write_bytes(gzip.compress(b"{}\n"))
-    with pytest.raises(ValueError, match="bad.jsonl.gz"):
-        feedfreq.load_runs(bad)
+    for name in ["bad.columns.gz", "bad.jsonl.gz"]:
+        bad = tmp_path / name
+        bad.write_bytes(gzip.compress(b"{}\n"))
+        with pytest.raises(ValueError, match=name):
+            feedfreq.load_runs(bad)

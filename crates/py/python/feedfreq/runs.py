@@ -11,7 +11,7 @@ from . import _core
 
 def load_runs(path):
     """The runs of a results folder (e.g. ``results/fig-nao2/paper``) or of a run-archive batch
-    (``archive/<spec>/<scale>-<n>.jsonl.gz``) as a DataFrame.
+    (``archive/<spec>/<scale>-<n>.columns.gz``) as a DataFrame.
 
     A folder that an analysis has written ``runs.csv`` into is read from it; otherwise its run
     record files are read through the Rust store format (run hashes are then empty)."""
