@@ -188,8 +188,9 @@ fn specs_in_order(figures: &[Figure]) -> Vec<String> {
 
 /// The spec file to analyse and the results root to analyse it in: the spec itself in
 /// `results`, or, restricted to `conditions`, a copy of it written under
-/// `results/restricted/` and analysed there (its own folder, so that it never meets the whole
-/// spec's results).
+/// `results/restricted/<conditions joined by +>/` and analysed there (its own folder, so that
+/// it never meets the whole spec's results nor a restriction to other conditions: a manifest
+/// whose `conditions` grow finds a fresh folder, not one of another spec hash).
 fn spec_for(spec: &str, conditions: &[String], results: &Path) -> Result<(PathBuf, PathBuf)> {
     let path = reproduce::spec_path(spec)?;
     if conditions.is_empty() {
@@ -210,9 +211,39 @@ fn spec_for(spec: &str, conditions: &[String], results: &Path) -> Result<(PathBu
     if let Some(q) = raw.quick.as_mut().and_then(|q| q.conditions.as_mut()) {
         q.retain(|c| conditions.contains(c));
     }
-    let root = results.join("restricted");
+    let root = results.join("restricted").join(conditions.join("+"));
     let copy = root.join("specs").join(format!("{}.toml", raw.name));
     let text = toml::to_string(&raw).context("writing the restricted spec")?;
     write_atomic(&copy, text.as_bytes())?;
     Ok((copy, root))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_restriction_of_a_spec_has_its_own_folder() {
+        let results = std::env::temp_dir().join(format!("feedfreq-figures-{}", std::process::id()));
+        let one = ["nao2".to_owned()];
+        let two = ["nao2".to_owned(), "kuka2".to_owned()];
+        let (spec_one, root_one) = spec_for("fig-advice-quality", &one, &results).unwrap();
+        let (spec_two, root_two) = spec_for("fig-advice-quality", &two, &results).unwrap();
+        assert_ne!(root_one, root_two);
+        assert_ne!(spec_one, spec_two);
+        let restricted = |p: &Path| {
+            let text = std::fs::read_to_string(p).unwrap();
+            SpecFile::parse(&text, "copy").unwrap().conditions
+        };
+        assert_eq!(restricted(&spec_one), one);
+        assert_eq!(restricted(&spec_two), two);
+        // The whole spec needs no copy.
+        let (whole, root) = spec_for("fig-advice-quality", &[], &results).unwrap();
+        assert_eq!(
+            (whole.file_name().unwrap(), root),
+            ("fig-advice-quality.toml".as_ref(), results.clone())
+        );
+        assert!(spec_for("fig-advice-quality", &["kuka7".to_owned()], &results).is_err());
+        let _ = std::fs::remove_dir_all(&results);
+    }
 }
