@@ -2,6 +2,7 @@
 
 import gzip
 import json
+import struct
 
 import pytest
 
@@ -23,11 +24,48 @@ def test_an_archive_batch_loads_as_the_long_format():
     assert {"condition", "schedule", "cumulative_steps", "failure_rate", "mistakes"} <= set(runs.columns)
 
 
+def batch_records(path):
+    """The run records of a layout-2 batch, decoded here from its documented layout
+    (bench_harness::archive::columns), independently of the Rust reader."""
+    data = gzip.open(path, "rb").read()
+    lines = data.split(b"\n")
+    header = json.loads(lines[0])
+    metas = [json.loads(line) for line in lines[1 : header["runs"] + 1]]
+    offset = sum(len(line) + 1 for line in lines[: header["runs"] + 1])
+    section = data[offset:]
+    rows = sum(m["epochs"] for m in metas)
+    epochs = [{} for _ in range(rows)]
+    for c, column in enumerate(header["columns"]):
+        base = c * rows * 9
+        kinds, values = section[base : base + rows], section[base + rows : base + rows * 9]
+        for r in range(rows):
+            if column["layout"] == "plain":
+                raw = values[r * 8 : r * 8 + 8]
+            else:
+                raw = bytes(values[b * rows + r] for b in range(8))
+            kind = kinds[r]
+            if kind == 0:
+                continue
+            value = {1: lambda: None, 2: lambda: struct.unpack("<Q", raw)[0],
+                     3: lambda: struct.unpack("<q", raw)[0], 4: lambda: struct.unpack("<d", raw)[0]}[kind]()
+            *parents, leaf = column["path"].split(".")
+            target = epochs[r]
+            for p in parents:
+                target = target.setdefault(p, {})
+            target[leaf] = value
+    assert len(section) == len(header["columns"]) * rows * 9
+    records, start = [], 0
+    for m in metas:
+        records.append(dict(m["record"], epochs=epochs[start : start + m["epochs"]]))
+        start += m["epochs"]
+    return records
+
+
 def test_a_folder_of_run_records_loads_the_same_values(tmp_path):
-    lines = gzip.open(BATCH, "rt").read().splitlines()[1:4]
-    for k, line in enumerate(lines):
+    records = batch_records(BATCH)[:3]
+    for k, record in enumerate(records):
         (tmp_path / "runs" / f"{k}").mkdir(parents=True)
-        (tmp_path / "runs" / f"{k}" / f"seed{k}.json").write_text(json.dumps(json.loads(line)["record"]))
+        (tmp_path / "runs" / f"{k}" / f"seed{k}.json").write_text(json.dumps(record))
     (tmp_path / "manifest.json").write_text("{}")
     folder = feedfreq.load_runs(tmp_path)
     from_batch = feedfreq.load_runs(BATCH)
