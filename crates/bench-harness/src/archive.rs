@@ -213,12 +213,15 @@ pub fn read_batch(path: &Path) -> Result<(BatchHeader, Vec<ArchivedRun>), Archiv
         columns::decode(&header.columns, metas, &data)
             .map_err(section)?
             .into_iter()
-            .map(|(run_hash, record)| {
-                serde_json::from_value(record)
-                    .map(|record| ArchivedRun { run_hash, record })
-                    .map_err(|e| section(e.to_string()))
+            .map(|(run_hash, mut record, epochs)| {
+                // The record without its epochs, then the epochs read from the columns.
+                record["epochs"] = serde_json::Value::Array(Vec::new());
+                let mut record: RunRecord =
+                    serde_json::from_value(record).map_err(|e| section(e.to_string()))?;
+                record.epochs = epochs;
+                Ok(ArchivedRun { run_hash, record })
             })
-            .collect::<Result<Vec<_>, _>>()?
+            .collect::<Result<Vec<_>, ArchiveError>>()?
     };
     for (i, run) in runs.iter().enumerate() {
         let n = i + 2;

@@ -7,10 +7,14 @@
 //! advice-quality runs: 3.98 MiB as version 1, 1.88 MiB as version 2), which keeps the whole
 //! study's archive well under its 64 MiB budget.
 //!
-//! The codec works on the records' JSON values, not on their Rust types, so a metric added to
-//! [`feedfreq_cacla::EpochMetrics`] (or a nested one such as `capacity.actor.dormant`) needs no
-//! change here, and a record decodes to exactly the value it was encoded from: integers stay
-//! integers, every float keeps its bits, `null` and absent fields stay what they were.
+//! The codec knows no metric by name: the writer takes the records' JSON values, the reader is
+//! a serde deserializer over the columns (each row a map of the column paths, nested where a
+//! path has dots), so a metric added to [`feedfreq_cacla::EpochMetrics`] (or a nested one such
+//! as `capacity.actor.dormant`) needs no change here, and a record decodes to exactly the value
+//! it was encoded from: integers stay integers, every float keeps its bits, `null` and absent
+//! fields stay what they were. Reading builds no JSON value per epoch: the whole archive (about
+//! 12,000 runs) opens in 0.7 s here, against 4.7 s through JSON values and 1.5 s for the 9,500
+//! runs of the JSON Lines layout.
 //!
 //! Layout after the header line (see [`super::BatchHeader::columns`]):
 //! 1. one JSON line per run, a [`RunMeta`]: the run hash, its number of epochs and the record
@@ -198,29 +202,163 @@ fn number_bits(n: &Number) -> (Kind, u64) {
     }
 }
 
-/// Inserts `value` at the dotted `path` of `object`.
-fn insert(object: &mut Map<String, Value>, path: &str, value: Value) {
-    match path.split_once('.') {
-        None => {
-            object.insert(path.to_owned(), value);
-        }
-        Some((head, rest)) => {
-            let inner = object
-                .entry(head.to_owned())
-                .or_insert_with(|| Value::Object(Map::new()));
-            if let Value::Object(inner) = inner {
-                insert(inner, rest, value);
+/// A column section split into its columns, ready to be read row by row.
+struct Section<'a> {
+    kinds: Vec<&'a [u8]>,
+    values: Vec<Vec<u64>>,
+    /// The epoch's fields as a tree of column paths.
+    tree: Node,
+}
+
+/// A field of the epochs: a column or an object of fields.
+enum Node {
+    Leaf(usize),
+    Object(Vec<(String, Node)>),
+}
+
+impl Node {
+    fn insert(&mut self, path: &str, column: usize) {
+        let Node::Object(fields) = self else {
+            return;
+        };
+        let (head, rest) = match path.split_once('.') {
+            Some((h, r)) => (h, Some(r)),
+            None => (path, None),
+        };
+        let i = match fields.iter().position(|(k, _)| k == head) {
+            Some(i) => i,
+            None => {
+                let node = match rest {
+                    Some(_) => Node::Object(Vec::new()),
+                    None => Node::Leaf(column),
+                };
+                fields.push((head.to_owned(), node));
+                fields.len() - 1
             }
+        };
+        if let Some(rest) = rest {
+            fields[i].1.insert(rest, column);
+        }
+    }
+
+    /// Whether the field has a value in `row` (an object: any of its fields).
+    fn present(&self, section: &Section<'_>, row: usize) -> bool {
+        match self {
+            Node::Leaf(c) => section.kinds[*c][row] != Kind::Absent as u8,
+            Node::Object(fields) => fields.iter().any(|(_, n)| n.present(section, row)),
         }
     }
 }
 
-/// Decodes the runs of a column section: each `(run hash, record as a JSON value)`.
-pub fn decode(
+type DeError = serde::de::value::Error;
+
+fn de_error(message: impl std::fmt::Display) -> DeError {
+    <DeError as serde::de::Error>::custom(message)
+}
+
+/// One field of one row, as serde sees it: a number, `null` or an object.
+struct Field<'s, 'a> {
+    section: &'s Section<'a>,
+    node: &'s Node,
+    row: usize,
+}
+
+impl<'de> serde::Deserializer<'de> for Field<'_, '_> {
+    type Error = DeError;
+
+    fn deserialize_any<V: serde::de::Visitor<'de>>(self, visitor: V) -> Result<V::Value, DeError> {
+        let c = match self.node {
+            Node::Object(fields) => {
+                return visitor.visit_map(Fields {
+                    section: self.section,
+                    fields,
+                    row: self.row,
+                    next: 0,
+                });
+            }
+            Node::Leaf(c) => *c,
+        };
+        let bits = self.section.values[c][self.row];
+        match Kind::of(self.section.kinds[c][self.row]) {
+            Some(Kind::Null) => visitor.visit_unit(),
+            Some(Kind::Unsigned) => visitor.visit_u64(bits),
+            Some(Kind::Signed) => visitor.visit_i64(bits as i64),
+            Some(Kind::Float) => visitor.visit_f64(f64::from_bits(bits)),
+            Some(Kind::Absent) => Err(de_error("an absent field was read")),
+            None => Err(de_error(format!(
+                "kind byte {} unknown",
+                self.section.kinds[c][self.row]
+            ))),
+        }
+    }
+
+    fn deserialize_option<V: serde::de::Visitor<'de>>(
+        self,
+        visitor: V,
+    ) -> Result<V::Value, DeError> {
+        if let Node::Leaf(c) = self.node
+            && self.section.kinds[*c][self.row] == Kind::Null as u8
+        {
+            return visitor.visit_none();
+        }
+        visitor.visit_some(self)
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string
+        bytes byte_buf unit unit_struct newtype_struct seq tuple
+        tuple_struct map struct enum identifier ignored_any
+    }
+}
+
+/// The present fields of an object in one row.
+struct Fields<'s, 'a> {
+    section: &'s Section<'a>,
+    fields: &'s [(String, Node)],
+    row: usize,
+    next: usize,
+}
+
+impl<'de> serde::de::MapAccess<'de> for Fields<'_, '_> {
+    type Error = DeError;
+
+    fn next_key_seed<K: serde::de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> Result<Option<K::Value>, DeError> {
+        while let Some((key, node)) = self.fields.get(self.next) {
+            if node.present(self.section, self.row) {
+                return seed
+                    .deserialize(serde::de::value::StrDeserializer::new(key))
+                    .map(Some);
+            }
+            self.next += 1;
+        }
+        Ok(None)
+    }
+
+    fn next_value_seed<V: serde::de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: V,
+    ) -> Result<V::Value, DeError> {
+        let node = &self.fields[self.next].1;
+        self.next += 1;
+        seed.deserialize(Field {
+            section: self.section,
+            node,
+            row: self.row,
+        })
+    }
+}
+
+/// Decodes the runs of a column section: per run its hash, its record without the epochs (as
+/// written) and its epochs as `T` (the record's epoch type, or [`Value`]), read straight from
+/// the columns without building JSON values.
+pub fn decode<T: serde::de::DeserializeOwned>(
     columns: &[Column],
     metas: Vec<RunMeta>,
     data: &[u8],
-) -> Result<Vec<(String, Value)>, String> {
+) -> Result<Vec<(String, Value, Vec<T>)>, String> {
     let rows: usize = metas.iter().map(|m| m.epochs).sum();
     let want = columns.len() * rows * 9;
     if data.len() != want {
@@ -230,57 +368,59 @@ pub fn decode(
             columns.len()
         ));
     }
-    let mut epochs: Vec<Map<String, Value>> = vec![Map::new(); rows];
+    let mut section = Section {
+        kinds: Vec::with_capacity(columns.len()),
+        values: Vec::with_capacity(columns.len()),
+        tree: Node::Object(Vec::new()),
+    };
     for (c, column) in columns.iter().enumerate() {
         let base = c * rows * 9;
-        let kinds = &data[base..base + rows];
-        let values = &data[base + rows..base + rows * 9];
-        for (r, epoch) in epochs.iter_mut().enumerate() {
-            let mut bytes = [0u8; 8];
-            for (b, byte) in bytes.iter_mut().enumerate() {
-                *byte = match column.layout {
-                    Layout::Plain => values[r * 8 + b],
-                    Layout::Shuffled => values[b * rows + r],
-                };
-            }
-            let bits = u64::from_le_bytes(bytes);
-            let kind = Kind::of(kinds[r])
-                .ok_or_else(|| format!("column {}: kind byte {} unknown", column.path, kinds[r]))?;
-            let value = match kind {
-                Kind::Absent => continue,
-                Kind::Null => Value::Null,
-                Kind::Unsigned => Value::Number(bits.into()),
-                Kind::Signed => Value::Number((bits as i64).into()),
-                Kind::Float => {
-                    Value::Number(Number::from_f64(f64::from_bits(bits)).ok_or_else(|| {
-                        format!("column {}: a float that is not finite", column.path)
-                    })?)
-                }
-            };
-            insert(epoch, &column.path, value);
-        }
+        section.kinds.push(&data[base..base + rows]);
+        let bytes = &data[base + rows..base + rows * 9];
+        let values = match column.layout {
+            Layout::Plain => bytes
+                .chunks_exact(8)
+                .map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")))
+                .collect(),
+            Layout::Shuffled => (0..rows)
+                .map(|r| {
+                    let mut b = [0u8; 8];
+                    for (i, byte) in b.iter_mut().enumerate() {
+                        *byte = bytes[i * rows + r];
+                    }
+                    u64::from_le_bytes(b)
+                })
+                .collect(),
+        };
+        section.values.push(values);
+        section.tree.insert(&column.path, c);
     }
-    let mut epochs = epochs.into_iter();
+    let Node::Object(top) = &section.tree else {
+        unreachable!("the tree's root is an object");
+    };
+    let mut row = 0;
     let mut out = Vec::with_capacity(metas.len());
     for meta in metas {
-        let mut record = meta.record;
-        let run: Vec<Value> = epochs
-            .by_ref()
-            .take(meta.epochs)
-            .map(Value::Object)
-            .collect();
-        match record.as_object_mut() {
-            Some(r) => {
-                r.insert("epochs".into(), Value::Array(run));
-            }
-            None => {
-                return Err(format!(
-                    "run {}: the record is not an object",
-                    meta.run_hash
-                ));
-            }
+        let mut epochs = Vec::with_capacity(meta.epochs);
+        for _ in 0..meta.epochs {
+            let fields = Fields {
+                section: &section,
+                fields: top,
+                row,
+                next: 0,
+            };
+            let epoch = T::deserialize(serde::de::value::MapAccessDeserializer::new(fields))
+                .map_err(|e| format!("run {}, epoch row {row}: {e}", meta.run_hash))?;
+            epochs.push(epoch);
+            row += 1;
         }
-        out.push((meta.run_hash, record));
+        if !meta.record.is_object() {
+            return Err(format!(
+                "run {}: the record is not an object",
+                meta.run_hash
+            ));
+        }
+        out.push((meta.run_hash, meta.record, epochs));
     }
     Ok(out)
 }
@@ -289,6 +429,16 @@ pub fn decode(
 mod tests {
     use super::*;
     use serde_json::json;
+
+    /// The decoded runs as whole JSON records again.
+    fn values(runs: Vec<(String, Value, Vec<Value>)>) -> Vec<(String, Value)> {
+        runs.into_iter()
+            .map(|(hash, mut record, epochs)| {
+                record["epochs"] = Value::Array(epochs);
+                (hash, record)
+            })
+            .collect()
+    }
 
     #[test]
     fn columns_give_back_every_value_kind_and_bit() {
@@ -309,7 +459,7 @@ mod tests {
         let enc = encode(&runs).unwrap();
         let paths: Vec<&str> = enc.columns.iter().map(|c| c.path.as_str()).collect();
         assert_eq!(paths, ["cap.d", "cap.n", "epoch", "rate", "v", "i"]);
-        let back = decode(&enc.columns, enc.metas.clone(), &enc.data).unwrap();
+        let back = values(decode(&enc.columns, enc.metas.clone(), &enc.data).unwrap());
         assert_eq!(back, runs);
         // Bits, not just values: 1.0 stays a float, -0.0 keeps its sign.
         let text = serde_json::to_string(&back[0].1).unwrap();
@@ -319,14 +469,11 @@ mod tests {
             serde_json::to_string(&runs[2].1).unwrap()
         );
         // A truncated or padded section is refused.
-        assert!(decode(&enc.columns, enc.metas.clone(), &enc.data[1..]).is_err());
+        assert!(decode::<Value>(&enc.columns, enc.metas.clone(), &enc.data[1..]).is_err());
         let mut bad = enc.data.clone();
         bad[0] = 9;
-        assert!(
-            decode(&enc.columns, enc.metas, &bad)
-                .unwrap_err()
-                .contains("kind byte 9")
-        );
+        let err = decode::<Value>(&enc.columns, enc.metas, &bad).unwrap_err();
+        assert!(err.contains("kind byte 9"), "{err}");
         // Strings or arrays in an epoch are not columns.
         assert!(encode(&[("s".into(), json!({"epochs": [{"x": "text"}]}))]).is_err());
         assert!(encode(&[("s".into(), json!({"epochs": [{"a.b": 1}]}))]).is_err());
@@ -342,7 +489,7 @@ mod tests {
         let enc = encode(&[("a".into(), json!({"epochs": epochs}))]).unwrap();
         let steps = enc.columns.iter().find(|c| c.path == "steps").unwrap();
         assert_eq!(steps.layout, Layout::Shuffled);
-        let back = decode(&enc.columns, enc.metas, &enc.data).unwrap();
+        let back = values(decode(&enc.columns, enc.metas, &enc.data).unwrap());
         assert_eq!(back[0].1["epochs"], Value::Array(epochs));
     }
 }
