@@ -137,6 +137,17 @@ fn batch_files(dir: &Path) -> Result<Vec<PathBuf>, ArchiveError> {
             let path = entry.map_err(|e| io(&spec, e))?.path();
             if is_batch(&path) {
                 files.push(path);
+            } else if path.to_string_lossy().ends_with(".gz") {
+                // A batch of a layout this build does not know (a newer build wrote it): an
+                // error, not a silently smaller archive whose runs would be trained again.
+                return Err(io(
+                    &path,
+                    format!(
+                        "not a batch of a layout this build reads (versions 1 to \
+                         {FORMAT_VERSION}: *{EXTENSION_V1}, *{EXTENSION}); written by a newer \
+                         build?"
+                    ),
+                ));
             }
         }
     }
@@ -657,6 +668,20 @@ mod tests {
             Archive::open(&dir),
             Err(ArchiveError::Conflict { .. })
         ));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_batch_of_an_unknown_layout_is_an_error_not_a_smaller_archive() {
+        let dir = temp("unknown-layout");
+        write_raw(&dir.join("fig-x/paper-1.v9.gz"), "whatever\n");
+        match Archive::open(&dir) {
+            Err(ArchiveError::Io { path, message }) => {
+                assert!(path.ends_with("paper-1.v9.gz"), "{path}");
+                assert!(message.contains("newer build"), "{message}");
+            }
+            other => panic!("expected an unknown-layout error, got {other:?}"),
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
