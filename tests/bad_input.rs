@@ -164,10 +164,11 @@ fn a_changed_spec_is_not_mixed_with_old_results() {
     assert_eq!(kept, 1, "the old results are kept, not deleted");
 }
 
-/// A run whose ⌈δ/√var⌉ explodes (here a running variance starting at 1e-12) stops with an
-/// error naming it instead of running for days; the grid's other runs are saved.
+/// A run whose ⌈δ/√var⌉ explodes (here a running variance starting at 1e-12) stops in its
+/// first epoch instead of running for days. The failure is the learner's and deterministic, so
+/// the run is kept as stopped, named, analysed as missing every goal, and not trained again.
 #[test]
-fn an_exploding_run_fails_cleanly_and_the_rest_is_kept() {
+fn an_exploding_run_is_kept_as_stopped_and_analysed_as_failing() {
     let scratch = Scratch::new("explode");
     let hp = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -211,23 +212,65 @@ kuka2 = "{}"
     )
     .unwrap();
     let results = scratch.path().join("results");
-    let out = xtask()
-        .arg("reproduce")
-        .arg(&spec)
-        .arg("--results")
-        .arg(&results)
-        .output()
-        .unwrap();
+    let run = || {
+        xtask()
+            .arg("reproduce")
+            .arg(&spec)
+            .arg("--results")
+            .arg(&results)
+            .output()
+            .unwrap()
+    };
+    let out = run();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{stderr}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stderr}");
     assert!(
-        stderr.contains("run nao2 L=0 seed 1 failed: actor-update budget exhausted")
-            && stderr.contains("1 of 2 runs failed")
+        stderr.contains("run nao2 L=0 seed 1 stopped in epoch 1: actor-update budget exhausted")
+            && stdout
+                .contains("run nao2 L=0 seed 1 stopped in epoch 1 (actor-update budget exhausted)")
             && !stderr.contains("panicked"),
+        "{stderr}\n{stdout}"
+    );
+    let record: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(results.join("explode/paper/nao2/L0/seed1.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(record["stopped"]["epoch"], 1);
+    assert_eq!(record["stopped"]["cause"], "actor-budget");
+    assert_eq!(record["epochs"].as_array().unwrap().len(), 0);
+    let kuka2: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(results.join("explode/paper/kuka2/L0/seed1.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(
+        kuka2.get("stopped").is_none(),
+        "a whole run has no stop field"
+    );
+    let mut csv =
+        csv::Reader::from_path(results.join("explode/paper/explode-stopped.csv")).unwrap();
+    let rows: Vec<csv::StringRecord> = csv.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 1);
+    assert_eq!(&rows[0][0], "nao2");
+    assert_eq!(&rows[0][3], "1");
+    assert_eq!(&rows[0][4], "actor-update budget exhausted");
+    // The analysed curve: failure rate 1 in the epoch it stopped in.
+    let mut curves = csv::Reader::from_path(results.join("explode/paper/mean_curves.csv")).unwrap();
+    let nao2: Vec<csv::StringRecord> = curves
+        .records()
+        .map(Result::unwrap)
+        .filter(|r| &r[0] == "nao2")
+        .collect();
+    assert_eq!(nao2.len(), 1);
+    assert_eq!(nao2[0][4].parse::<f64>().unwrap(), 1.0);
+    // Run again: nothing is trained, the stop is kept.
+    let again = run();
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("2 already finished") && stderr.contains("0 trained now"),
         "{stderr}"
     );
-    assert!(results.join("explode/paper/kuka2/L0/seed1.json").exists());
-    assert!(!results.join("explode/paper/nao2/L0/seed1.json").exists());
 }
 
 #[test]

@@ -83,6 +83,9 @@ struct ExecutionReport<'a> {
     from_other_specs: usize,
     from_archive: usize,
     trained: usize,
+    /// Of those trained, the runs whose learner failed (kept, analysed as failing).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    stopped: Vec<String>,
     failed: Vec<String>,
     rejected: Vec<&'a str>,
     steps: u64,
@@ -103,6 +106,7 @@ fn append_report(
         from_other_specs: report.reused,
         from_archive: report.archived,
         trained: report.completed,
+        stopped: report.stopped.iter().map(|(k, _)| k.to_string()).collect(),
         failed: report.failed.iter().map(|(k, _)| k.to_string()).collect(),
         rejected: report.rejected.iter().map(|(p, _)| p.as_str()).collect(),
         steps: report.steps,
@@ -317,6 +321,12 @@ fn run_spec(
         report.seconds,
         report.steps as f64 / report.seconds.max(1e-9)
     );
+    for (key, stopped) in &report.stopped {
+        eprintln!(
+            "run {key} stopped in epoch {}: {} (kept: the failure is deterministic)",
+            stopped.epoch, stopped.message
+        );
+    }
     if !report.failed.is_empty() {
         for (key, e) in &report.failed {
             eprintln!("run {key} failed: {e}");
@@ -375,6 +385,13 @@ fn print_analysis(outputs: &analysis::Outputs) {
     }
     if let Some(cmp) = &outputs.comparison {
         println!("{}", cmp.summary());
+    }
+    for (key, stopped) in &outputs.stopped {
+        println!(
+            "run {key} stopped in epoch {} ({}): analysed as missing every goal from then on",
+            stopped.epoch,
+            stopped.cause.label()
+        );
     }
     report_written(outputs.written.files());
 }

@@ -541,6 +541,7 @@ mod tests {
                     capacity: None,
                 })
                 .collect(),
+            stopped: None,
         }
     }
 
@@ -585,6 +586,40 @@ mod tests {
             Archive::write_batch(&dir, "fig-x", "paper", "abc", Vec::new()).unwrap(),
             None
         );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_stopped_run_round_trips_with_its_stop_and_fewer_epochs() {
+        use crate::store::{StopCause, Stopped};
+        let dir = temp("stopped");
+        let whole = record(key("nao2", "0", 1), 0.5);
+        let mut stopped = record(key("nao2", "0", 2), 0.5);
+        stopped.epochs.truncate(1);
+        stopped.stopped = Some(Stopped {
+            epoch: 2,
+            cause: StopCause::ActorBudget,
+            message: "actor-update budget exhausted in epoch 2".into(),
+        });
+        let mut at_once = record(key("nao2", "0", 3), 0.5);
+        at_once.epochs.clear();
+        at_once.stopped = Some(Stopped {
+            epoch: 1,
+            cause: StopCause::Diverged,
+            message: "diverged".into(),
+        });
+        let runs: Vec<ArchivedRun> = [("w", whole), ("s", stopped), ("z", at_once)]
+            .into_iter()
+            .map(|(h, record)| ArchivedRun {
+                run_hash: h.into(),
+                record,
+            })
+            .collect();
+        Archive::write_batch(&dir, "fig-x", "paper", "abc", runs.clone()).unwrap();
+        let archive = Archive::open(&dir).unwrap();
+        for run in &runs {
+            assert_eq!(archive.get(&run.run_hash), Some(&run.record));
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -167,6 +167,7 @@ mod tests {
                 validation_positioning_error: None,
                 capacity: None,
             }],
+            stopped: None,
         }
     }
 

@@ -9,7 +9,7 @@
 use crate::archive::Archive;
 use crate::grid::{RunKey, ScheduleKey, Shard};
 use crate::spec::{Spec, fingerprint};
-use crate::store::{RunRecord, Store, StoreError, Validated};
+use crate::store::{RunRecord, Stopped, Store, StoreError, Validated};
 use feedfreq_cacla::{
     ACTOR_UPDATES_PER_STEP, ActorBudget, EpochMetrics, Evaluation, Event, Hyperparams, Run,
     RunConfig, TrainError,
@@ -52,7 +52,11 @@ pub struct GridReport {
     /// Taken from the committed run archive.
     pub archived: usize,
     pub completed: usize,
-    /// Runs that stopped with an error; the others still finished and were saved.
+    /// Of the runs trained now, those whose learner failed deterministically (see
+    /// [`Stopped`]): saved like the others, named here.
+    pub stopped: Vec<(RunKey, Stopped)>,
+    /// Runs that ended with an error of the grid (not of the learner) and were not saved; the
+    /// others still finished and were saved.
     pub failed: Vec<(RunKey, String)>,
     /// Damaged or foreign run files renamed aside (new path, why) and trained again.
     pub rejected: Vec<(String, String)>,
@@ -308,7 +312,7 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
                         start,
                     );
                     if let Some(log) = &log {
-                        log.finished(key, outcome.is_ok(), steps.load(Ordering::Relaxed));
+                        log.finished(key, &outcome, steps.load(Ordering::Relaxed));
                     }
                     results
                         .lock()
@@ -324,7 +328,12 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
     bar.finish_and_clear();
     for (key, outcome) in results {
         match outcome {
-            Ok(()) => report.completed += 1,
+            Ok(stopped) => {
+                report.completed += 1;
+                if let Some(stopped) = stopped {
+                    report.stopped.push((key, stopped));
+                }
+            }
             Err(e) => report.failed.push((key, e)),
         }
     }
@@ -344,22 +353,48 @@ pub fn run_grid(spec: &Spec, store: &Store, options: GridOptions) -> Result<Grid
     Ok(report)
 }
 
-/// Trains run `key` of `spec` on the condition's datasets `data`: the untrained agent's test
-/// evaluation and every epoch's metrics, exactly what its record keeps. `observer` sees every
-/// episode and epoch.
+/// What training one run produced, exactly what its record keeps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trained {
+    /// Test-set evaluation of the untrained agent.
+    pub initial: Evaluation,
+    /// Every epoch's metrics, or those before the epoch the learner failed in.
+    pub epochs: Vec<EpochMetrics>,
+    pub stopped: Option<Stopped>,
+}
+
+/// Trains run `key` of `spec` on the condition's datasets `data`. A failure of the learner in
+/// some epoch ends the run there ([`Trained::stopped`]); only an error of the configuration is
+/// an `Err`. `observer` sees every episode and epoch.
 pub fn train_run(
     spec: &Spec,
     key: &RunKey,
     data: &Datasets,
     mut observer: impl FnMut(Event<'_>),
-) -> Result<(Evaluation, Vec<EpochMetrics>), TrainError> {
+) -> Result<Trained, TrainError> {
     let mut run = Run::new(run_config(spec, key), data)?;
     let initial = run.evaluate(Split::Test)?;
     let mut epochs = Vec::with_capacity(spec.epochs as usize);
-    for _ in 0..spec.epochs {
-        epochs.push(run.train_epoch(&mut observer)?);
+    for epoch in 1..=spec.epochs {
+        match run.train_epoch(&mut observer) {
+            Ok(metrics) => epochs.push(metrics),
+            Err(e) => {
+                let Some(stopped) = Stopped::from_error(&e, epoch) else {
+                    return Err(e);
+                };
+                return Ok(Trained {
+                    initial,
+                    epochs,
+                    stopped: Some(stopped),
+                });
+            }
+        }
     }
-    Ok((initial, epochs))
+    Ok(Trained {
+        initial,
+        epochs,
+        stopped: None,
+    })
 }
 
 /// One archived run retrained by [`verify_archived`].
@@ -407,7 +442,7 @@ pub fn verify_records(
         let data = &datasets[crate::sets::task_of(&key.condition)];
         let outcome = match train_run(spec, key, data, |_| {}) {
             Err(e) => Err(format!("training failed: {e}")),
-            Ok((initial, epochs)) => first_difference(record, &initial, &epochs),
+            Ok(trained) => first_difference(record, &trained),
         };
         Verification {
             key: key.clone(),
@@ -430,11 +465,8 @@ pub fn verify_records(
 }
 
 /// Where a retrained run first differs from `record`, compared as JSON (every float exactly).
-fn first_difference(
-    record: &RunRecord,
-    initial: &Evaluation,
-    epochs: &[EpochMetrics],
-) -> Result<(), String> {
+fn first_difference(record: &RunRecord, trained: &Trained) -> Result<(), String> {
+    let (initial, epochs) = (&trained.initial, &trained.epochs);
     if json(&record.initial) != json(initial) {
         return Err(format!(
             "the untrained evaluation differs: archived {}, retrained {}",
@@ -461,6 +493,11 @@ fn first_difference(
             json(a),
             json(b)
         )),
+        None if record.stopped != trained.stopped => Err(format!(
+            "the stop differs: archived {}, retrained {}",
+            json(&record.stopped),
+            json(&trained.stopped)
+        )),
         None => Ok(()),
     }
 }
@@ -479,7 +516,7 @@ fn execute(
     bar: &ProgressBar,
     steps: &AtomicU64,
     start: Instant,
-) -> Result<(), String> {
+) -> Result<Option<Stopped>, String> {
     // Progress is published every 64 episodes and at each epoch's end, so the shared bar and
     // counter are touched rarely (no contention between workers in the hot loop).
     let (mut episodes, mut local_steps) = (0u64, 0u64);
@@ -500,11 +537,14 @@ fn execute(
         let rate = total as f64 / start.elapsed().as_secs_f64().max(1e-9);
         bar.set_message(format!("{rate:.0} steps/s"));
     };
-    let (initial, epochs) = train_run(spec, key, data, &mut observer).map_err(|e| e.to_string())?;
+    let trained = train_run(spec, key, data, &mut observer).map_err(|e| e.to_string())?;
+    let mut record = store.record(key.clone(), trained.initial, trained.epochs);
+    record.stopped = trained.stopped.clone();
     store
-        .save(&store.record(key.clone(), initial, epochs))
+        .save(&record)
         .and_then(|()| store.share(key, run_hash))
-        .map_err(|e| e.to_string())
+        .map_err(|e| e.to_string())?;
+    Ok(trained.stopped)
 }
 
 /// The progress lines of a grid without a bar. Touched once per finished run, never in the
@@ -527,7 +567,8 @@ impl RunLog {
         }
     }
 
-    fn finished(&self, key: &RunKey, ok: bool, steps: u64) {
+    fn finished(&self, key: &RunKey, outcome: &Result<Option<Stopped>, String>, steps: u64) {
+        let ok = matches!(outcome, Ok(None));
         let mut state = self.state.lock().expect("a worker panicked");
         state.0 += 1;
         let now = Instant::now();
@@ -543,7 +584,11 @@ impl RunLog {
             "[{}] {done}/{} runs trained (last: {key}{}), {:.0} steps/s, about {} left",
             clock(elapsed),
             self.total,
-            if ok { "" } else { ", failed" },
+            match outcome {
+                Ok(None) => String::new(),
+                Ok(Some(s)) => format!(", stopped in epoch {}: {}", s.epoch, s.cause.label()),
+                Err(_) => ", failed".to_owned(),
+            },
             steps as f64 / elapsed.max(1e-9),
             clock(left)
         );

@@ -31,7 +31,93 @@ pub struct RunRecord {
     pub key: RunKey,
     /// Test-set evaluation of the untrained agent.
     pub initial: Evaluation,
+    /// The epochs trained: all of the spec's, or those before [`RunRecord::stopped`]'s.
     pub epochs: Vec<EpochMetrics>,
+    /// Set when the learner failed in the middle of the run (see [`Stopped`]). Left out of
+    /// every record that ran to its end, so those keep their bytes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped: Option<Stopped>,
+}
+
+/// Why a run ended before its last epoch. Only a failure of the learner itself ends a run
+/// this way — its weights turned non-finite ([`TrainError::Diverged`]) or one update needed
+/// more actor steps than the run's whole budget left ([`TrainError::ActorBudget`]) — and both
+/// are deterministic: the same run stops at the same step on every machine, so training it
+/// again would only repeat the failure. Such a run is kept, reused and archived like any
+/// other; the analyses count it as missing every goal from the epoch it stopped in (see
+/// `feedfreq_report::analysis`) and name it.
+///
+/// [`TrainError::Diverged`]: feedfreq_cacla::TrainError::Diverged
+/// [`TrainError::ActorBudget`]: feedfreq_cacla::TrainError::ActorBudget
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stopped {
+    /// The epoch the learner failed in (counted from 1); the record holds the epochs before it.
+    pub epoch: u32,
+    pub cause: StopCause,
+    /// The learner's error, as it reported it.
+    pub message: String,
+}
+
+/// What stopped a run (see [`Stopped`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopCause {
+    /// A weight, the running TD variance or an output turned non-finite.
+    Diverged,
+    /// ⌈δ/√var⌉ asked for more actor steps than were left of the run's budget.
+    ActorBudget,
+}
+
+impl StopCause {
+    pub fn label(self) -> &'static str {
+        match self {
+            StopCause::Diverged => "diverged",
+            StopCause::ActorBudget => "actor-update budget exhausted",
+        }
+    }
+}
+
+impl Stopped {
+    /// The stop a training error means, if it is a failure of the learner (anything else, such
+    /// as an invalid configuration, is an error of the grid and stays one).
+    pub fn from_error(error: &feedfreq_cacla::TrainError, epoch: u32) -> Option<Stopped> {
+        use feedfreq_cacla::TrainError;
+        let cause = match error {
+            TrainError::Diverged { .. } => StopCause::Diverged,
+            TrainError::ActorBudget { .. } => StopCause::ActorBudget,
+            TrainError::Config(_) => return None,
+        };
+        Some(Stopped {
+            epoch,
+            cause,
+            message: error.to_string(),
+        })
+    }
+}
+
+impl RunRecord {
+    /// Whether the record is whole for a spec of `epochs` epochs: every epoch trained, or a
+    /// learner failure in one of them with the epochs before it.
+    pub fn complete_for(&self, epochs: u32) -> Result<(), String> {
+        match &self.stopped {
+            None if self.epochs.len() != epochs as usize => Err(format!(
+                "holds {} epochs, the spec asks for {epochs}",
+                self.epochs.len()
+            )),
+            Some(s) if s.epoch == 0 || s.epoch > epochs => Err(format!(
+                "stopped in epoch {} of a {epochs}-epoch spec",
+                s.epoch
+            )),
+            Some(s) if self.epochs.len() + 1 != s.epoch as usize => Err(format!(
+                "stopped in epoch {} but holds {} epochs (should be {})",
+                s.epoch,
+                self.epochs.len(),
+                s.epoch - 1
+            )),
+            _ => Ok(()),
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -361,11 +447,7 @@ impl Store {
             Err(e) => Err(format!("does not parse as a run record ({e})")),
             Ok(record) => match self.foreign(&record, key) {
                 Some(why) => Err(why),
-                None if record.epochs.len() != epochs as usize => Err(format!(
-                    "holds {} epochs, the spec asks for {epochs}",
-                    record.epochs.len()
-                )),
-                None => Ok(()),
+                None => record.complete_for(epochs),
             },
         }))
     }
@@ -433,7 +515,10 @@ impl Store {
 
     /// Saves another spec's copy of a run as `key` of this store.
     pub fn adopt(&self, key: &RunKey, shared: RunRecord) -> Result<(), StoreError> {
-        self.save(&self.record(key.clone(), shared.initial, shared.epochs))
+        let stopped = shared.stopped;
+        let mut record = self.record(key.clone(), shared.initial, shared.epochs);
+        record.stopped = stopped;
+        self.save(&record)
     }
 
     /// A record for `key` of this store's spec.
@@ -446,6 +531,7 @@ impl Store {
             key,
             initial,
             epochs,
+            stopped: None,
         }
     }
 }
@@ -466,6 +552,68 @@ mod tests {
             schedule: "0".into(),
             seed: 1,
         }
+    }
+
+    #[test]
+    fn a_stopped_record_is_whole_only_with_the_epochs_before_its_stop() {
+        let spec = spec();
+        let epoch = |epoch| EpochMetrics {
+            epoch,
+            cumulative_steps: 100 * u64::from(epoch),
+            failure_rate: 0.5,
+            positioning_error: 1.0,
+            test_mean_episode_length: 10.0,
+            ask_likelihood: 0.0,
+            train_failure_rate: 0.5,
+            train_mean_episode_length: 10.0,
+            consultations: 0,
+            mistakes: 0,
+            undone_fraction: 0.0,
+            validation_failure_rate: None,
+            validation_positioning_error: None,
+            capacity: None,
+        };
+        let mut r = RunRecord {
+            spec: spec.name.clone(),
+            spec_hash: spec.hash(),
+            version: crate::VERSION.into(),
+            numerics: crate::NUMERICS_VERSION,
+            key: key(),
+            initial: Evaluation {
+                failure_rate: 1.0,
+                positioning_error: 2.0,
+                mean_episode_length: 20.0,
+            },
+            epochs: (1..=spec.epochs).map(epoch).collect(),
+            stopped: None,
+        };
+        assert_eq!(r.complete_for(spec.epochs), Ok(()));
+        assert!(r.complete_for(spec.epochs + 1).is_err());
+        let stop = |epoch| {
+            Some(Stopped {
+                epoch,
+                cause: StopCause::Diverged,
+                message: "m".into(),
+            })
+        };
+        // A stop in the last epoch holds the epochs before it.
+        r.epochs.pop();
+        r.stopped = stop(spec.epochs);
+        assert_eq!(r.complete_for(spec.epochs), Ok(()));
+        for wrong in [0, spec.epochs - 1, spec.epochs + 1] {
+            r.stopped = stop(wrong);
+            assert!(
+                r.complete_for(spec.epochs).is_err(),
+                "stop in epoch {wrong}"
+            );
+        }
+        // The field round-trips and is absent from a whole record.
+        r.stopped = stop(spec.epochs);
+        let text = serde_json::to_string(&r).unwrap();
+        assert!(text.contains(r#""stopped":{"epoch":"#) && text.contains(r#""cause":"diverged""#));
+        assert_eq!(serde_json::from_str::<RunRecord>(&text).unwrap(), r);
+        r.stopped = None;
+        assert!(!serde_json::to_string(&r).unwrap().contains("stopped"));
     }
 
     #[test]

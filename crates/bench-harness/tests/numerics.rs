@@ -83,9 +83,10 @@ fn digest(spec: &str, condition: &str, schedule: &str, seed: u64) -> String {
         seed,
     };
     let data = Datasets::generate(&Condition::by_name(condition).unwrap(), spec.dataset_seed);
-    let (initial, epochs) = train_run(&spec, &key, &data, |_| {}).unwrap();
-    assert_eq!(epochs.len(), spec.epochs as usize);
-    fnv(&serde_json::to_string(&(initial, epochs)).unwrap())
+    let trained = train_run(&spec, &key, &data, |_| {}).unwrap();
+    assert_eq!(trained.stopped, None);
+    assert_eq!(trained.epochs.len(), spec.epochs as usize);
+    fnv(&serde_json::to_string(&(trained.initial, trained.epochs)).unwrap())
 }
 
 #[test]

@@ -42,10 +42,15 @@ pub struct AgentCapacity {
     pub at_last: [f64; 8],
 }
 
-/// Every agent with capacity records, in run order; `None` if no record has them.
+/// Every agent with capacity records, in run order (stopped runs left out); `None` if no
+/// record has them.
 pub fn agents(runs: &[(String, String, &RunRecord)]) -> Option<Vec<AgentCapacity>> {
     let mut out = Vec::new();
     for (condition, schedule, r) in runs {
+        // A stopped run has no network after its stop to measure.
+        if r.stopped.is_some() {
+            continue;
+        }
         let rates: Vec<f64> = r.epochs.iter().map(|e| e.failure_rate).collect();
         let (Some(best_i), Some(last)) = (
             (0..rates.len()).min_by(|&a, &b| rates[a].total_cmp(&rates[b])),

@@ -109,6 +109,19 @@ pub fn compute(
         across: Vec::new(),
     };
     for cr in runs {
+        // Complexity runs do not learn, so their learner cannot fail; a stopped record here
+        // is not one of them.
+        if let Some(r) = cr
+            .groups
+            .iter()
+            .flat_map(|(_, rs)| rs)
+            .find(|r| r.epochs.is_empty())
+        {
+            return Err(AnalysisError::Stopped(format!(
+                "complexity run {} has no epoch (it stopped: {:?})",
+                r.key, r.stopped
+            )));
+        }
         let rates: Vec<Vec<f64>> = cr
             .groups
             .iter()

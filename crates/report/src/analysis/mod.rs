@@ -5,6 +5,15 @@
 //! Curves are the per-epoch test evaluations (the untrained evaluation is kept in each run file
 //! but, as in the paper, not part of the curves).
 //!
+//! A run whose learner failed in some epoch (`feedfreq_bench_harness::store::Stopped`: its
+//! weights turned non-finite, or one update asked for more actor steps than the run's budget
+//! left) has no evaluations from that epoch on. Its curve goes on as an agent that misses every
+//! goal and takes no more steps: failure rate 1 from the epoch it stopped in, at the step
+//! count it had reached. So it keeps the best it reached before (the thresholded rows take
+//! each agent's best), counts as diverged once it had learned anything, and ranks last in
+//! every later epoch — rather than vanishing from its cell, which would flatter its L. Every
+//! such run is named in `<spec>-stopped.csv` and on the terminal.
+//!
 //! One module per kind of spec, each computing a typed result ([`EffectAnalysis`],
 //! [`ScheduleComparison`], [`ComplexityTable`]) from the loaded runs and then writing it:
 //! computing never formats, and the printers (`to_markdown`, `to_csv`, the figures) read only
@@ -24,7 +33,7 @@ use feedfreq_bench_harness::export;
 use feedfreq_bench_harness::grid::{RunKey, ScheduleKey};
 use feedfreq_bench_harness::runner::run_hash;
 use feedfreq_bench_harness::spec::{ConditionPlan, Kind, Spec};
-use feedfreq_bench_harness::store::{RunRecord, Store, StoreError};
+use feedfreq_bench_harness::store::{RunRecord, Stopped, Store, StoreError};
 use feedfreq_stats::{Curve, EffectTable, Group, MeanCurve, StatsError};
 use feedfreq_teacher::StepCount;
 use std::fmt::Write as _;
@@ -50,6 +59,8 @@ pub enum AnalysisError {
     Plot(String),
     #[error("kind {0} trains nothing, so there are no runs to analyse")]
     NoRuns(String),
+    #[error("{0}")]
+    Stopped(String),
     #[error("a partial analysis {0}")]
     PartialRefused(String),
 }
@@ -58,6 +69,8 @@ pub enum AnalysisError {
 #[derive(Debug)]
 pub struct ConditionRuns {
     pub condition: String,
+    /// The spec's epochs: every curve's length (see the module docs for stopped runs).
+    pub epochs: u32,
     /// `(schedule, records of its seeds)`.
     pub groups: Vec<(ScheduleKey, Vec<RunRecord>)>,
 }
@@ -72,14 +85,22 @@ impl ConditionRuns {
                     .iter()
                     .map(|r| {
                         let mut corrected = 0;
-                        let steps = r.epochs.iter().map(|e| {
-                            corrected += e.mistakes;
-                            axis.steps(e.cumulative_steps, corrected) as f64
-                        });
-                        Curve::new(
-                            steps.collect(),
-                            r.epochs.iter().map(|e| e.failure_rate).collect(),
-                        )
+                        let mut steps: Vec<f64> = r
+                            .epochs
+                            .iter()
+                            .map(|e| {
+                                corrected += e.mistakes;
+                                axis.steps(e.cumulative_steps, corrected) as f64
+                            })
+                            .collect();
+                        let mut rates: Vec<f64> = r.epochs.iter().map(|e| e.failure_rate).collect();
+                        if r.stopped.is_some() {
+                            // Misses every goal from the epoch it stopped in, without a step.
+                            let reached = steps.last().copied().unwrap_or(0.0);
+                            steps.resize(self.epochs as usize, reached);
+                            rates.resize(self.epochs as usize, 1.0);
+                        }
+                        Curve::new(steps, rates)
                     })
                     .collect::<Result<_, _>>()?;
                 Ok(Group {
@@ -124,6 +145,7 @@ pub fn load(spec: &Spec, store: &Store) -> Result<Vec<ConditionRuns>, AnalysisEr
         }
         out.push(ConditionRuns {
             condition: c.name.clone(),
+            epochs: spec.epochs,
             groups,
         });
     }
@@ -141,6 +163,8 @@ pub struct Outputs {
     pub table_markdown: Option<String>,
     /// The effect table against the paper's Table 3, when they share rows.
     pub comparison: Option<crate::paper::PaperComparison>,
+    /// Every analysed run whose learner failed before its last epoch, in run order.
+    pub stopped: Vec<(RunKey, Stopped)>,
 }
 
 impl Outputs {
@@ -249,6 +273,7 @@ pub fn analyse_partial(spec: &Spec, store: &Store) -> Result<(Outputs, Partial),
         }
         runs.push(ConditionRuns {
             condition: c.name.clone(),
+            epochs: spec.epochs,
             groups,
         });
     }
@@ -291,6 +316,17 @@ fn analyse_runs(
         .flat_map(|cr| cr.groups.iter().flat_map(|(_, records)| records))
         .map(|r| (r, run_hash(spec, &r.key)));
     out.write(dir.join("runs.csv"), &export::runs_csv(&spec.name, records))?;
+    out.stopped = runs
+        .iter()
+        .flat_map(|cr| cr.groups.iter().flat_map(|(_, records)| records))
+        .filter_map(|r| Some((r.key.clone(), r.stopped.clone()?)))
+        .collect();
+    if !out.stopped.is_empty() {
+        out.write(
+            dir.join(format!("{}-stopped.csv", spec.name)),
+            &stopped_csv(&out.stopped),
+        )?;
+    }
     match spec.kind {
         Kind::EpisodeBounds | Kind::SearchSpace => {} // refused above
         Kind::EffectTable | Kind::Curves => {
@@ -307,6 +343,26 @@ fn analyse_runs(
         }
     }
     Ok(out)
+}
+
+/// `<spec>-stopped.csv`: one row per stopped run (condition, schedule, seed, the epoch it
+/// stopped in, the cause and the learner's message), read with the `csv` crate's quoting.
+pub fn stopped_csv(stopped: &[(RunKey, Stopped)]) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["condition", "schedule", "seed", "epoch", "cause", "message"])
+        .expect("in memory");
+    for (key, s) in stopped {
+        w.write_record([
+            key.condition.as_str(),
+            &key.schedule.label(),
+            &key.seed.to_string(),
+            &s.epoch.to_string(),
+            s.cause.label(),
+            &s.message,
+        ])
+        .expect("in memory");
+    }
+    String::from_utf8(w.into_inner().expect("in memory")).expect("UTF-8 fields")
 }
 
 /// Each mean curve under its label, for the evolution figures.
@@ -362,6 +418,7 @@ mod tests {
                 mean_episode_length: 20.0,
             },
             epochs,
+            stopped: None,
         }
     }
 
@@ -369,6 +426,7 @@ mod tests {
     fn the_step_axis_counts_corrections_as_asked() {
         let runs = ConditionRuns {
             condition: "kuka2".into(),
+            epochs: 3,
             groups: vec![("0.5".into(), vec![record(&[100, 250, 300], &[10, 20, 0])])],
         };
         let steps = |axis| {
@@ -384,5 +442,34 @@ mod tests {
             .failure_rate()
             .to_vec();
         assert_eq!(rates, [0.5, 0.25, 0.5 / 3.0]);
+    }
+
+    #[test]
+    fn a_stopped_run_misses_every_goal_from_its_stop_without_a_step() {
+        use feedfreq_bench_harness::store::{StopCause, Stopped};
+        let mut stopped = record(&[100, 250], &[10, 20]);
+        stopped.stopped = Some(Stopped {
+            epoch: 3,
+            cause: StopCause::ActorBudget,
+            message: "m".into(),
+        });
+        let mut at_once = record(&[], &[]);
+        at_once.stopped = Some(Stopped {
+            epoch: 1,
+            cause: StopCause::Diverged,
+            message: "m".into(),
+        });
+        let runs = ConditionRuns {
+            condition: "kuka2".into(),
+            epochs: 4,
+            groups: vec![("0.5".into(), vec![stopped, at_once])],
+        };
+        let groups = runs.curve_groups(StepCount::Executed).unwrap();
+        let curves = &groups[0].curves;
+        assert_eq!(curves[0].steps(), [100.0, 250.0, 250.0, 250.0]);
+        assert_eq!(curves[0].failure_rate(), [0.5, 0.25, 1.0, 1.0]);
+        assert_eq!(curves[0].best(), 0.25, "it keeps the best it reached");
+        assert_eq!(curves[1].steps(), [0.0; 4]);
+        assert_eq!(curves[1].failure_rate(), [1.0; 4]);
     }
 }
