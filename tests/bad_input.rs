@@ -115,21 +115,24 @@ fn bad_command_lines_fail_cleanly() {
     }
 }
 
+/// `xtask reproduce <spec> --results <results>`, run to its end.
+fn reproduce_into(spec: &std::path::Path, results: &std::path::Path) -> std::process::Output {
+    xtask()
+        .arg("reproduce")
+        .arg(spec)
+        .arg("--results")
+        .arg(results)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn a_changed_spec_is_not_mixed_with_old_results() {
     let scratch = Scratch::new("changed-spec");
     let spec = scratch.path().join("spec.toml");
     let results = scratch.path().join("results");
     std::fs::write(&spec, GOOD).unwrap();
-    let run = || {
-        xtask()
-            .arg("reproduce")
-            .arg(&spec)
-            .arg("--results")
-            .arg(&results)
-            .output()
-            .unwrap()
-    };
+    let run = || reproduce_into(&spec, &results);
     assert!(run().status.success());
     let before = files(&results);
     std::fs::write(&spec, GOOD.replace("epochs = 1", "epochs = 2")).unwrap();
@@ -212,15 +215,7 @@ kuka2 = "{}"
     )
     .unwrap();
     let results = scratch.path().join("results");
-    let run = || {
-        xtask()
-            .arg("reproduce")
-            .arg(&spec)
-            .arg("--results")
-            .arg(&results)
-            .output()
-            .unwrap()
-    };
+    let run = || reproduce_into(&spec, &results);
     let out = run();
     let stderr = String::from_utf8_lossy(&out.stderr);
     let stdout = String::from_utf8_lossy(&out.stdout);
