@@ -538,8 +538,12 @@ fn execute(
         bar.set_message(format!("{rate:.0} steps/s"));
     };
     let trained = train_run(spec, key, data, &mut observer).map_err(|e| e.to_string())?;
-    let mut record = store.record(key.clone(), trained.initial, trained.epochs);
-    record.stopped = trained.stopped.clone();
+    let record = store.record(
+        key.clone(),
+        trained.initial,
+        trained.epochs,
+        trained.stopped.clone(),
+    );
     store
         .save(&record)
         .and_then(|()| store.share(key, run_hash))

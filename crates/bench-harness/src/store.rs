@@ -515,14 +515,17 @@ impl Store {
 
     /// Saves another spec's copy of a run as `key` of this store.
     pub fn adopt(&self, key: &RunKey, shared: RunRecord) -> Result<(), StoreError> {
-        let stopped = shared.stopped;
-        let mut record = self.record(key.clone(), shared.initial, shared.epochs);
-        record.stopped = stopped;
-        self.save(&record)
+        self.save(&self.record(key.clone(), shared.initial, shared.epochs, shared.stopped))
     }
 
     /// A record for `key` of this store's spec.
-    pub fn record(&self, key: RunKey, initial: Evaluation, epochs: Vec<EpochMetrics>) -> RunRecord {
+    pub fn record(
+        &self,
+        key: RunKey,
+        initial: Evaluation,
+        epochs: Vec<EpochMetrics>,
+        stopped: Option<Stopped>,
+    ) -> RunRecord {
         RunRecord {
             spec: self.spec.clone(),
             spec_hash: self.hash.clone(),
@@ -531,7 +534,7 @@ impl Store {
             key,
             initial,
             epochs,
-            stopped: None,
+            stopped,
         }
     }
 }
@@ -627,7 +630,7 @@ mod tests {
             positioning_error: 0.5,
             mean_episode_length: 20.0,
         };
-        let mut record = store.record(key(), initial, Vec::new());
+        let mut record = store.record(key(), initial, Vec::new(), None);
         // A record of this version with the wrong number of epochs, then one of another version.
         store.save(&record).unwrap();
         assert!(
