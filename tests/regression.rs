@@ -79,9 +79,10 @@ fn effect_sizes_stay_in_their_bands() {
     }
 }
 
-/// The archived paper-scale specs whose effect tables are pinned (all of table3's conditions
-/// once they are archived).
-pub const PAPER_GOLDEN: [&str; 4] = ["fig-nao2", "fig-kuka2", "fig-nao4", "fig-kuka4"];
+/// The archived paper-scale specs whose effect tables are pinned, with their run counts: Table 3
+/// itself, whose 1,100 runs are the five `fig-<condition>` grids (shared by run hash), so one
+/// golden file pins every condition's table.
+pub const PAPER_GOLDEN: [(&str, u64); 1] = [("table3", 1100)];
 
 #[test]
 fn the_archived_study_gives_the_golden_paper_scale_tables() {
@@ -91,15 +92,18 @@ fn the_archived_study_gives_the_golden_paper_scale_tables() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     files.sort();
-    let mut want: Vec<String> = PAPER_GOLDEN.iter().map(|s| format!("{s}.csv")).collect();
+    let mut want: Vec<String> = PAPER_GOLDEN
+        .iter()
+        .map(|(s, _)| format!("{s}.csv"))
+        .collect();
     want.sort();
     assert_eq!(files, want, "tests/golden/paper against PAPER_GOLDEN");
     let scratch = Scratch::new("paper-golden");
-    for spec in PAPER_GOLDEN {
+    for (spec, runs) in PAPER_GOLDEN {
         let path = root().join(format!("experiments/{spec}.toml"));
         let report = reproduce_report(&path, scratch.path(), &["--jobs", "2"]);
         let (_, _, archived, trained) = sources(&report);
-        assert_eq!((archived, trained), (220, 0), "{spec}: {report}");
+        assert_eq!((archived, trained), (runs, 0), "{spec}: {report}");
         let got = std::fs::read_to_string(scratch.path().join(format!("{spec}/paper/{spec}.csv")))
             .unwrap();
         let want =
