@@ -10,6 +10,7 @@
 //! comparison written next to it (`<spec>-vs-paper.md`, `.csv`, `.svg`); [`moves`] reads two
 //! such CSVs side by side (what changing one thing turns into agreement or out of it).
 
+pub mod corrected;
 pub mod moves;
 pub mod table1;
 pub mod table2;

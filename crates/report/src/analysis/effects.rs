@@ -172,7 +172,15 @@ pub fn write(
         &divergence::to_markdown(&analysis.divergence),
     )?;
     if let Some(cmp) = &analysis.comparison {
-        out.write(dir.join(format!("{name}-vs-paper.md")), &cmp.to_markdown())?;
+        let corrected = crate::paper::corrected::corrected(cmp, &analysis.robust);
+        out.write(
+            dir.join(format!("{name}-vs-paper.md")),
+            &format!(
+                "{}{}",
+                cmp.to_markdown(),
+                crate::paper::corrected::to_markdown(&corrected)
+            ),
+        )?;
         out.write(dir.join(format!("{name}-vs-paper.csv")), &cmp.to_csv())?;
         let title = format!("{name} against the paper's Table 3");
         out.plot(dir.join(format!("{name}-vs-paper.svg")), |path| {
