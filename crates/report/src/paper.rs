@@ -28,6 +28,16 @@ pub enum Level {
     Highly,
 }
 
+impl Level {
+    /// The paper's marker: ★ or ◆.
+    pub fn marker(self) -> &'static str {
+        match self {
+            Level::Highly => "★",
+            Level::Significant => "◆",
+        }
+    }
+}
+
 /// A significant published cell.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperCell {
@@ -267,13 +277,7 @@ pub(crate) fn ours_text(c: &Cell) -> String {
 pub(crate) fn paper_text(c: Option<PaperCell>) -> String {
     match c {
         None => "-".into(),
-        Some(p) => {
-            let marker = match p.level {
-                Level::Highly => "★",
-                Level::Significant => "◆",
-            };
-            format!("{:+.2}{marker}", p.effect_pp)
-        }
+        Some(p) => format!("{:+.2}{}", p.effect_pp, p.level.marker()),
     }
 }
 

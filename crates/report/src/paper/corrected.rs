@@ -193,14 +193,15 @@ pub fn to_markdown(view: &[CorrectedCondition]) -> String {
             c.condition
         );
         for u in &c.paper_underpowered {
-            let mark = match u.paper_level {
-                Level::Highly => "★",
-                Level::Significant => "◆",
-            };
             let _ = writeln!(
                 s,
-                "- {}, L = {}: {:+.2}{mark} / {:+.2}, {:.2}",
-                u.threshold, u.label, u.paper_effect_pp, u.effect_pp, u.power
+                "- {}, L = {}: {:+.2}{} / {:+.2}, {:.2}",
+                u.threshold,
+                u.label,
+                u.paper_effect_pp,
+                u.paper_level.marker(),
+                u.effect_pp,
+                u.power
             );
         }
     }
