@@ -4,8 +4,10 @@
 //! at L = 0 for 10 or 20 epochs).
 //!
 //! A spec names its sets per condition with `[[hyperparam_sets.<condition>]]` tables, each one
-//! trial log of `cargo xtask tune` (a [`SetSource`]). Resolving the spec replaces the condition
-//! by one *set label* per set, `<condition>@<name><trial>` (`nao2@trial28`), and everything
+//! trial log of `cargo xtask tune` or one set file (a [`SetSource`]), so that a searched set can
+//! stand beside a set that no search of ours found (the authors' nao4 and kuka7 sets). Resolving
+//! the spec replaces the condition by one *set label* per set, `<condition>@<name><trial>`
+//! (`nao2@trial28`) or, for a file, `<condition>@<name>` (`nao4@known`), and everything
 //! downstream — run keys, result folders, run hashes, tables — treats a label as a condition of
 //! its own; [`task_of`] gives back the task. The set's hyperparameters are part of each run's
 //! hash, so a set that equals another spec's (the search's best trial is the condition's
@@ -30,28 +32,33 @@ pub fn task_of(label: &str) -> &str {
         .unwrap_or(label)
 }
 
-/// One `[[hyperparam_sets.<condition>]]` table: sets read from a trial log.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// One `[[hyperparam_sets.<condition>]]` table: sets read from a trial log (`log`), or one set
+/// read from a hyperparameter file (`file`, with a `name`). Not part of any hash: a set is
+/// covered by its label and its values.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SetSource {
     /// A trial log written by `cargo xtask tune` (relative to the repository root).
-    pub log: PathBuf,
+    #[serde(default)]
+    pub log: Option<PathBuf>,
+    /// A hyperparameter file (as `[hyperparams]` takes): one set, labelled
+    /// `<condition>@<name>`, with no search rank or objective.
+    #[serde(default)]
+    pub file: Option<PathBuf>,
     /// The `best` finished trials by the search's objective (ties: the earlier trial first).
     #[serde(default)]
     pub best: Option<usize>,
     /// Exactly these trials (the log's `trial` column), in this order.
     #[serde(default)]
     pub trials: Vec<usize>,
-    /// Label prefix: sets are `<condition>@<name><trial>`.
-    #[serde(default = "default_name")]
-    pub name: String,
-    /// The learner the log was searched with (a set belongs to its learner).
+    /// Label prefix: sets are `<condition>@<name><trial>` (default `trial`); for a `file`,
+    /// the set's name (required).
     #[serde(default)]
-    pub critic_gradient: CriticGradient,
-}
-
-fn default_name() -> String {
-    "trial".into()
+    pub name: Option<String>,
+    /// The learner the log was searched with (a set belongs to its learner; default semi). A
+    /// `file` names its own.
+    #[serde(default)]
+    pub critic_gradient: Option<CriticGradient>,
 }
 
 /// Where one set label's hyperparameters come from.
@@ -59,13 +66,14 @@ fn default_name() -> String {
 pub struct SetInfo {
     /// The condition as the spec names it (`nao2`).
     pub condition: String,
-    /// The trial log.
-    pub log: PathBuf,
-    pub trial: usize,
+    /// The trial log or the set file (as the spec gives it).
+    pub source: PathBuf,
+    /// The rest is the search's, `None` for a set from a file.
+    pub trial: Option<usize>,
     /// The search's objective for the trial (validation positioning error at its horizon).
-    pub objective: f64,
+    pub objective: Option<f64>,
     /// 1 for the log's best finished trial.
-    pub rank: usize,
+    pub rank: Option<usize>,
 }
 
 /// The sets of `sources` for `condition`, in source order: `(label, where from, set)`. Logs
@@ -79,28 +87,53 @@ pub fn expand(
     let mut out: Vec<(String, SetInfo, Hyperparams)> = Vec::new();
     for (i, src) in sources.iter().enumerate() {
         let key = format!("hyperparam_sets.{condition}[{i}]");
-        let path = if src.log.is_absolute() {
-            src.log.clone()
-        } else {
-            root.join(&src.log)
-        };
-        if src.name.is_empty()
-            || !src
-                .name
+        let name = src.name.as_deref().unwrap_or("trial");
+        if name.is_empty()
+            || !name
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
         {
             return Err(format!(
-                "{key}.name = {:?}: allowed are ASCII letters, digits, - and _ (it names \
-                 result folders)",
-                src.name
+                "{key}.name = {name:?}: allowed are ASCII letters, digits, - and _ (it names \
+                 result folders)"
             ));
         }
+        let resolve = |p: &Path| {
+            if p.is_absolute() {
+                p.to_path_buf()
+            } else {
+                root.join(p)
+            }
+        };
+        let log = match (&src.log, &src.file) {
+            (Some(_), Some(_)) => {
+                return Err(format!("{key}: give `log` or `file`, not both"));
+            }
+            (None, None) => {
+                return Err(format!(
+                    "{key}: give `log` (a trial log of `cargo xtask tune`) or `file` (a \
+                     hyperparameter file)"
+                ));
+            }
+            (Some(log), None) => log,
+            (None, Some(file)) => {
+                let set = from_file(&key, condition, src, file, &resolve(file))?;
+                if out.iter().any(|(l, _, _)| *l == set.0) {
+                    return Err(format!(
+                        "{key}: set `{}` appears twice (give the sources different `name`s)",
+                        set.0
+                    ));
+                }
+                out.push(set);
+                continue;
+            }
+        };
+        let path = resolve(log);
         let text = std::fs::read_to_string(&path)
             .map_err(|e| format!("{key}.log = {}: {e}", path.display()))?;
-        let log = read_log(&space, &text, &path.display().to_string())
+        let trials = read_log(&space, &text, &path.display().to_string())
             .map_err(|e| format!("{key}.log: {e}"))?;
-        let mut finished: Vec<(usize, f64)> = log
+        let mut finished: Vec<(usize, f64)> = trials
             .iter()
             .enumerate()
             .filter_map(|(t, trial)| trial.loss.map(|l| (t, l)))
@@ -127,11 +160,11 @@ pub fn expand(
         };
         for t in chosen {
             let Some(rank) = rank_of(t) else {
-                return Err(if t >= log.len() {
+                return Err(if t >= trials.len() {
                     format!(
                         "{key}.trials holds {t}: {} holds trials 0 to {}",
                         path.display(),
-                        log.len().saturating_sub(1)
+                        trials.len().saturating_sub(1)
                     )
                 } else {
                     format!(
@@ -140,33 +173,73 @@ pub fn expand(
                     )
                 });
             };
-            let objective = log[t].loss.expect("finished");
-            let label = format!("{condition}{SEPARATOR}{}{t}", src.name);
+            let objective = trials[t].loss.expect("finished");
+            let label = format!("{condition}{SEPARATOR}{name}{t}");
             if out.iter().any(|(l, _, _)| *l == label) {
                 return Err(format!(
                     "{key}: set `{label}` appears twice (give the sources different \
                      `name`s)"
                 ));
             }
-            let mut hp = hyperparams_of(&space, &log[t].point, src.critic_gradient);
+            let mut hp = hyperparams_of(
+                &space,
+                &trials[t].point,
+                src.critic_gradient.unwrap_or_default(),
+            );
             hp.provenance = format!(
                 "trial {t} of {} (rank {rank} of {} finished), objective {objective}",
-                src.log.display(),
+                log.display(),
                 finished.len()
             );
             hp.validate()
                 .map_err(|e| format!("{key}: trial {t}: {e}"))?;
             let info = SetInfo {
                 condition: condition.to_owned(),
-                log: src.log.clone(),
-                trial: t,
-                objective,
-                rank,
+                source: log.clone(),
+                trial: Some(t),
+                objective: Some(objective),
+                rank: Some(rank),
             };
             out.push((label, info, hp));
         }
     }
     Ok(out)
+}
+
+/// The one set of a `file` source: `<condition>@<name>`, the file's values as they are.
+fn from_file(
+    key: &str,
+    condition: &str,
+    src: &SetSource,
+    file: &Path,
+    path: &Path,
+) -> Result<(String, SetInfo, Hyperparams), String> {
+    let given = [
+        ("best", src.best.is_some()),
+        ("trials", !src.trials.is_empty()),
+        ("critic_gradient", src.critic_gradient.is_some()),
+    ];
+    if let Some((what, _)) = given.iter().find(|(_, g)| *g) {
+        return Err(format!(
+            "{key}: `{what}` is for a trial log; a `file` is one set with its own values \
+             (critic_gradient included)"
+        ));
+    }
+    let Some(name) = &src.name else {
+        return Err(format!(
+            "{key}: a `file` set needs a `name` (it is labelled {condition}{SEPARATOR}<name>)"
+        ));
+    };
+    let hp =
+        Hyperparams::load(path).map_err(|e| format!("{key}.file = {}: {e}", path.display()))?;
+    let info = SetInfo {
+        condition: condition.to_owned(),
+        source: file.to_path_buf(),
+        trial: None,
+        objective: None,
+        rank: None,
+    };
+    Ok((format!("{condition}{SEPARATOR}{name}"), info, hp))
 }
 
 #[cfg(test)]
@@ -191,9 +264,9 @@ pub(crate) mod tests {
         assert_eq!(labels, ["nao2@trial28", "nao2@trial30", "nao2@trial52"]);
         assert_eq!(
             sets.iter().map(|(_, i, _)| i.rank).collect::<Vec<_>>(),
-            [1, 2, 3]
+            [Some(1), Some(2), Some(3)]
         );
-        assert_eq!(sets[0].1.objective, 0.4751938922252117);
+        assert_eq!(sets[0].1.objective, Some(0.4751938922252117));
         // Trial 28 is the set the search chose: the shipped nao2.toml, value for value.
         let shipped = Hyperparams::load(&root().join("experiments/hyperparams/nao2.toml")).unwrap();
         assert_eq!(
@@ -221,10 +294,72 @@ pub(crate) mod tests {
         .unwrap();
         assert_eq!(sets[0].0, "nao2@s0-5");
         assert_eq!(sets[1].0, "nao2@s0-28");
-        assert_eq!(sets[1].1.rank, 1);
+        assert_eq!(sets[1].1.rank, Some(1));
         assert!(
             sets.iter()
                 .all(|(_, _, h)| h.critic_gradient == CriticGradient::Residual)
+        );
+    }
+
+    #[test]
+    fn a_file_is_one_named_set_beside_a_log() {
+        let sources: Vec<SetSource> = vec![
+            toml::from_str("file = \"experiments/hyperparams/nao2.toml\"\nname = \"shipped\"")
+                .unwrap(),
+            toml::from_str("log = \"experiments/hyperparams/nao2-trials-tpe.csv\"\nbest = 2")
+                .unwrap(),
+        ];
+        let sets = expand(&root(), "nao2", &sources).unwrap();
+        let labels: Vec<&str> = sets.iter().map(|(l, _, _)| l.as_str()).collect();
+        assert_eq!(labels, ["nao2@shipped", "nao2@trial28", "nao2@trial30"]);
+        let (_, info, hp) = &sets[0];
+        assert_eq!((info.trial, info.rank, info.objective), (None, None, None));
+        assert_eq!(info.source, Path::new("experiments/hyperparams/nao2.toml"));
+        let shipped = Hyperparams::load(&root().join("experiments/hyperparams/nao2.toml")).unwrap();
+        assert_eq!(*hp, shipped);
+        // The file is the search's best trial: the same values as trial 28's set.
+        assert_eq!(
+            Hyperparams {
+                provenance: String::new(),
+                ..hp.clone()
+            },
+            Hyperparams {
+                provenance: String::new(),
+                ..sets[1].2.clone()
+            }
+        );
+    }
+
+    #[test]
+    fn bad_file_sources_name_the_key_and_what_is_allowed() {
+        let e = |text: &str| {
+            let src: Vec<SetSource> = vec![toml::from_str(text).unwrap()];
+            expand(&root(), "nao2", &src).unwrap_err()
+        };
+        let file = "file = \"experiments/hyperparams/nao2.toml\"\n";
+        assert!(e(file).contains("a `file` set needs a `name`"));
+        assert!(e(&format!("{file}name = \"a\"\nbest = 2")).contains("`best` is for a trial log"));
+        assert!(
+            e(&format!(
+                "{file}name = \"a\"\ncritic_gradient = \"residual\""
+            ))
+            .contains("`critic_gradient` is for a trial log")
+        );
+        assert!(
+            e(&format!("{file}name = \"a\"\nlog = \"x.csv\""))
+                .contains("give `log` or `file`, not both")
+        );
+        assert!(e("name = \"a\"").contains("give `log` (a trial log"));
+        assert!(
+            e("file = \"experiments/hyperparams/none.toml\"\nname = \"a\"")
+                .starts_with("hyperparam_sets.nao2[0].file = ")
+        );
+        let twice: Vec<SetSource> =
+            vec![toml::from_str(&format!("{file}name = \"a\"")).unwrap(); 2];
+        assert!(
+            expand(&root(), "nao2", &twice)
+                .unwrap_err()
+                .contains("appears twice")
         );
     }
 

@@ -860,7 +860,7 @@ impl SpecFile {
                 plan.push(ConditionPlan {
                     name: label,
                     hyperparams,
-                    hyperparam_file: root.join(&info.log),
+                    hyperparam_file: root.join(&info.source),
                     thresholds: thresholds.clone(),
                     set: Some(info),
                     teacher: Imperfection::default(),

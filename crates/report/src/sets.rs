@@ -132,11 +132,16 @@ impl SetsTable {
         Ok(())
     }
 
-    /// Spearman's ρ between the search's objective and each of [`CORRELATED`] over the sets
-    /// of `condition` (`None` where there are fewer than three sets or a measure is constant).
+    /// Spearman's ρ between the search's objective and each of [`CORRELATED`] over the
+    /// searched sets of `condition` (a set from a file has no objective and is left out;
+    /// `None` where there are fewer than three or a measure is constant).
     pub fn correlations(&self, condition: &str) -> Vec<(&'static str, Option<Correlation>)> {
-        let rows = self.rows_of(condition);
-        let objective: Vec<f64> = rows.iter().map(|r| r.info.objective).collect();
+        let rows: Vec<&SetRow> = self
+            .rows_of(condition)
+            .into_iter()
+            .filter(|r| r.info.objective.is_some())
+            .collect();
+        let objective: Vec<f64> = rows.iter().filter_map(|r| r.info.objective).collect();
         CORRELATED
             .iter()
             .map(|&(name, measure)| {
@@ -205,7 +210,8 @@ impl SetsTable {
                         );
                     }
                     None => {
-                        let _ = writeln!(s, "| {name} | – | – | {} |", rows.len());
+                        let searched = rows.iter().filter(|r| r.info.objective.is_some()).count();
+                        let _ = writeln!(s, "| {name} | – | – | {searched} |");
                     }
                 }
             }
@@ -230,10 +236,10 @@ impl SetsTable {
             for r in &rows {
                 let _ = write!(
                     s,
-                    "| {} | {} | {:.4} | {} | {} | {} | {:.2} | {} | {} | {} |",
+                    "| {} | {} | {} | {} | {} | {} | {:.2} | {} | {} | {} |",
                     r.label,
-                    r.info.rank,
-                    r.info.objective,
+                    r.info.rank.map_or("–".into(), |k| k.to_string()),
+                    r.info.objective.map_or("–".into(), |o| format!("{o:.4}")),
                     pct(r.at_horizon),
                     pct(r.last),
                     pct(r.baseline.best.mean),
@@ -278,7 +284,8 @@ impl SetsTable {
         s
     }
 
-    /// CSV, one row per set (fractions, not percentages).
+    /// CSV, one row per set (fractions, not percentages); `log` is the set's trial log or, for
+    /// a set from a file, the file (its `trial`, `rank` and `objective` empty).
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
             "condition,set,log,trial,rank,objective,horizon,agents,at_horizon,last,best,tail,rise,diverged,early_best_then_diverged,stuck,highest_rise,highest_rise_p,highest_diverged,highest_stuck,agree,opposite,cells\n",
@@ -291,10 +298,10 @@ impl SetsTable {
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.info.condition,
                 r.label,
-                r.info.log.display(),
-                r.info.trial,
-                r.info.rank,
-                r.info.objective,
+                r.info.source.display(),
+                opt(r.info.trial.map(|t| t.to_string())),
+                opt(r.info.rank.map(|k| k.to_string())),
+                opt(r.info.objective.map(|o| o.to_string())),
                 r.horizon,
                 r.agents,
                 r.at_horizon,
@@ -440,10 +447,10 @@ mod tests {
     fn info(objective: f64, rank: usize) -> SetInfo {
         SetInfo {
             condition: "nao2".into(),
-            log: "log.csv".into(),
-            trial: rank,
-            objective,
-            rank,
+            source: "log.csv".into(),
+            trial: Some(rank),
+            objective: Some(objective),
+            rank: Some(rank),
         }
     }
 
@@ -493,11 +500,37 @@ mod tests {
                 .add(&label, &info(*level * 10.0, k + 1), &groups, &late, None)
                 .unwrap();
         }
+        // A set from a file (the authors'), far off the searched sets' line: not correlated,
+        // since it has no objective, but a row of the table like the others.
+        let groups = vec![Group {
+            label: "0".into(),
+            curves: vec![curve(&[0.9, 0.99]), curve(&[0.8, 0.99])],
+        }];
+        let late = divergence(&groups, 0).unwrap();
+        let known = SetInfo {
+            condition: "nao2".into(),
+            source: "experiments/hyperparams/nao2.toml".into(),
+            trial: None,
+            objective: None,
+            rank: None,
+        };
+        table
+            .add("nao2@known", &known, &groups, &late, None)
+            .unwrap();
         let c = table.correlations("nao2");
         let last = c.iter().find(|(n, _)| *n == "last").unwrap().1.unwrap();
         assert_eq!((last.rho, last.n), (1.0, 4));
         // The rise is 0 for every set: constant, so no correlation.
         assert!(c.iter().find(|(n, _)| *n == "rise").unwrap().1.is_none());
+        assert_eq!(table.rows_of("nao2").len(), 5);
+        assert!(
+            table
+                .to_markdown("0", None)
+                .contains("| nao2@known | – | – | 99.0 |")
+        );
+        let csv = table.to_csv();
+        let row = csv.lines().find(|l| l.contains("nao2@known")).unwrap();
+        assert!(row.starts_with("nao2,nao2@known,experiments/hyperparams/nao2.toml,,,,10,2,"));
     }
 
     #[test]

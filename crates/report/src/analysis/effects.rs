@@ -312,12 +312,17 @@ fn write_sets(
         .conditions()
         .into_iter()
         .map(|c| {
-            let rows = table.rows_of(c);
+            // The searched sets: a set from a file has no objective to plot against.
+            let rows: Vec<_> = table
+                .rows_of(c)
+                .into_iter()
+                .filter(|r| r.info.objective.is_some())
+                .collect();
             plot::ScatterSeries {
                 label: c.to_owned(),
                 points: rows
                     .iter()
-                    .map(|r| (r.info.objective, 100.0 * r.baseline.rise.mean))
+                    .filter_map(|r| Some((r.info.objective?, 100.0 * r.baseline.rise.mean)))
                     .collect(),
                 marked: rows
                     .iter()
