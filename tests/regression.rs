@@ -193,12 +193,23 @@ fn the_docs_figures_are_the_archived_runs_drawn_by_this_code() {
 #[test]
 fn figures_refuse_what_the_archive_cannot_give_and_say_which_runs_lack() {
     let scratch = Scratch::new("figures-missing");
-    // A manifest naming a spec of which nothing is archived: skipped, named, exit non-zero,
-    // and the documented figure is not touched.
+    // A manifest naming a spec of which nothing is archived (fig-nao2 on another dataset
+    // seed, so no run hash can be in the archive whatever it holds): skipped, named, exit
+    // non-zero, and the documented figure is not touched.
+    let fig_nao2 = std::fs::read_to_string(root().join("experiments/fig-nao2.toml")).unwrap();
+    let unarchived = fig_nao2
+        .replace("name = \"fig-nao2\"", "name = \"fig-nao2-unarchived\"")
+        .replace("dataset_seed = 0", "dataset_seed = 987654321");
+    assert_ne!(unarchived, fig_nao2);
+    let spec = scratch.path().join("fig-nao2-unarchived.toml");
+    std::fs::write(&spec, unarchived).unwrap();
     let manifest = scratch.path().join("figures.toml");
     std::fs::write(
         &manifest,
-        "[[figure]]\nfile = \"x.svg\"\nspec = \"experiments/other-sets/fig-nao2-fast-actor.toml\"\n",
+        format!(
+            "[[figure]]\nfile = \"x.svg\"\nspec = {:?}\n",
+            spec.display().to_string()
+        ),
     )
     .unwrap();
     let out = crate::common::xtask()
@@ -212,7 +223,7 @@ fn figures_refuse_what_the_archive_cannot_give_and_say_which_runs_lack() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{stderr}");
     assert!(
-        stderr.contains("--no-train: 220 of 220 runs of fig-nao2-fast-actor are neither finished")
+        stderr.contains("--no-train: 220 of 220 runs of fig-nao2-unarchived are neither finished")
             && stderr.contains("nao2 L=0 (20)")
             && stderr.contains("1 specs could not be regenerated from the archive"),
         "{stderr}"
