@@ -85,6 +85,16 @@ pub fn expand(
 ) -> Result<Vec<(String, SetInfo, Hyperparams)>, String> {
     let space = table2_space();
     let mut out: Vec<(String, SetInfo, Hyperparams)> = Vec::new();
+    let push = |out: &mut Vec<(String, SetInfo, Hyperparams)>, key: &str, set| {
+        let (label, _, _) = &set;
+        if out.iter().any(|(l, _, _)| l == label) {
+            return Err(format!(
+                "{key}: set `{label}` appears twice (give the sources different `name`s)"
+            ));
+        }
+        out.push(set);
+        Ok(())
+    };
     for (i, src) in sources.iter().enumerate() {
         let key = format!("hyperparam_sets.{condition}[{i}]");
         let name = src.name.as_deref().unwrap_or("trial");
@@ -117,14 +127,11 @@ pub fn expand(
             }
             (Some(log), None) => log,
             (None, Some(file)) => {
-                let set = from_file(&key, condition, src, file, &resolve(file))?;
-                if out.iter().any(|(l, _, _)| *l == set.0) {
-                    return Err(format!(
-                        "{key}: set `{}` appears twice (give the sources different `name`s)",
-                        set.0
-                    ));
-                }
-                out.push(set);
+                push(
+                    &mut out,
+                    &key,
+                    from_file(&key, condition, src, file, &resolve(file))?,
+                )?;
                 continue;
             }
         };
@@ -175,12 +182,6 @@ pub fn expand(
             };
             let objective = trials[t].loss.expect("finished");
             let label = format!("{condition}{SEPARATOR}{name}{t}");
-            if out.iter().any(|(l, _, _)| *l == label) {
-                return Err(format!(
-                    "{key}: set `{label}` appears twice (give the sources different \
-                     `name`s)"
-                ));
-            }
             let mut hp = hyperparams_of(
                 &space,
                 &trials[t].point,
@@ -200,7 +201,7 @@ pub fn expand(
                 objective: Some(objective),
                 rank: Some(rank),
             };
-            out.push((label, info, hp));
+            push(&mut out, &key, (label, info, hp))?;
         }
     }
     Ok(out)

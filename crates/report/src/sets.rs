@@ -136,12 +136,7 @@ impl SetsTable {
     /// searched sets of `condition` (a set from a file has no objective and is left out;
     /// `None` where there are fewer than three or a measure is constant).
     pub fn correlations(&self, condition: &str) -> Vec<(&'static str, Option<Correlation>)> {
-        let rows: Vec<&SetRow> = self
-            .rows_of(condition)
-            .into_iter()
-            .filter(|r| r.info.objective.is_some())
-            .collect();
-        let objective: Vec<f64> = rows.iter().filter_map(|r| r.info.objective).collect();
+        let (rows, objective): (Vec<&SetRow>, Vec<f64>) = self.searched(condition).unzip();
         CORRELATED
             .iter()
             .map(|&(name, measure)| {
@@ -149,6 +144,14 @@ impl SetsTable {
                 (name, spearman(&objective, &y).ok())
             })
             .collect()
+    }
+
+    /// The rows of `condition`'s searched sets with their objective, in order (a set from a
+    /// file has none).
+    pub fn searched(&self, condition: &str) -> impl Iterator<Item = (&SetRow, f64)> {
+        self.rows_of(condition)
+            .into_iter()
+            .filter_map(|r| Some((r, r.info.objective?)))
     }
 
     /// The rows of `condition`'s sets, in order.
@@ -210,7 +213,7 @@ impl SetsTable {
                         );
                     }
                     None => {
-                        let searched = rows.iter().filter(|r| r.info.objective.is_some()).count();
+                        let searched = self.searched(cond).count();
                         let _ = writeln!(s, "| {name} | – | – | {searched} |");
                     }
                 }

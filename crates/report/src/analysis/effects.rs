@@ -313,21 +313,17 @@ fn write_sets(
         .into_iter()
         .map(|c| {
             // The searched sets: a set from a file has no objective to plot against.
-            let rows: Vec<_> = table
-                .rows_of(c)
-                .into_iter()
-                .filter(|r| r.info.objective.is_some())
-                .collect();
+            let rows: Vec<_> = table.searched(c).collect();
             plot::ScatterSeries {
                 label: c.to_owned(),
                 points: rows
                     .iter()
-                    .filter_map(|r| Some((r.info.objective?, 100.0 * r.baseline.rise.mean)))
+                    .map(|(r, objective)| (*objective, 100.0 * r.baseline.rise.mean))
                     .collect(),
                 marked: rows
                     .iter()
                     .enumerate()
-                    .filter(|(_, r)| r.baseline.diverged > 0)
+                    .filter(|(_, (r, _))| r.baseline.diverged > 0)
                     .map(|(i, _)| i)
                     .collect(),
             }

@@ -17,8 +17,8 @@
 //! (`feedfreq_stats::power`): a paper cell listed as underpowered is one where the effect our
 //! agents show there is detected less than 80 % of the time with the paper's 20 agents.
 
-use super::{Level, PaperComparison, TABLE3};
-use feedfreq_stats::effect_table::P_SIGNIFICANT;
+use super::{L_COLUMNS, Level, PaperComparison, TABLE3};
+use feedfreq_stats::effect_table::{P_HIGHLY, P_SIGNIFICANT};
 use feedfreq_stats::robust_table::RobustTable;
 use std::fmt::Write as _;
 
@@ -83,34 +83,28 @@ fn condition(
     condition: &str,
     paper_condition: &str,
 ) -> CorrectedCondition {
-    let paper: Vec<_> = TABLE3
+    let rows: Vec<_> = TABLE3
         .iter()
         .filter(|r| r.condition == paper_condition)
-        .flat_map(|r| r.cells.iter().flatten())
         .collect();
-    let paper_cells = 10
-        * TABLE3
-            .iter()
-            .filter(|r| r.condition == paper_condition)
-            .count();
+    let paper: Vec<_> = rows.iter().flat_map(|r| r.cells.iter().flatten()).collect();
+    let paper_cells = L_COLUMNS.len() * rows.len();
     let paper_highly = paper.iter().filter(|c| c.level == Level::Highly).count();
+    // Every ★ p lies below P_HIGHLY: the bounds of the module docs.
     let m = paper_cells as f64;
-    let certain_bh = if paper_highly > 0 && 0.001 <= P_SIGNIFICANT * paper_highly as f64 / m {
-        paper_highly
-    } else {
-        0
-    };
-    let certain_holm = if paper_highly > 0 && 0.001 <= P_SIGNIFICANT / m {
-        paper_highly
-    } else {
-        0
-    };
+    let certain = |bound: f64| if P_HIGHLY <= bound { paper_highly } else { 0 };
+    let certain_bh = certain(P_SIGNIFICANT * paper_highly as f64 / m);
+    let certain_holm = certain(P_SIGNIFICANT / m);
     let ours: Vec<_> = robust
         .cells
         .iter()
         .filter(|c| c.condition == condition)
         .collect();
-    let significant: Vec<_> = ours.iter().filter(|c| c.p_value < P_SIGNIFICANT).collect();
+    let (_, significant, after_holm, after_bh) = robust
+        .survivors()
+        .into_iter()
+        .find(|s| s.0 == condition)
+        .unwrap_or_default();
     let mut paper_underpowered = Vec::new();
     for row in cmp.rows.iter().filter(|r| r.condition == condition) {
         let threshold = row.threshold.label();
@@ -143,12 +137,12 @@ fn condition(
         paper_certain_bh: certain_bh,
         paper_certain_holm: certain_holm,
         cells: ours.len(),
-        significant: significant.len(),
-        after_holm: ours.iter().filter(|c| c.survives_holm()).count(),
-        after_bh: ours.iter().filter(|c| c.survives_bh()).count(),
-        significant_underpowered: significant
+        significant,
+        after_holm,
+        after_bh,
+        significant_underpowered: ours
             .iter()
-            .filter(|c| c.power < TARGET_POWER)
+            .filter(|c| c.p_value < P_SIGNIFICANT && c.power < TARGET_POWER)
             .count(),
         paper_underpowered,
     }
