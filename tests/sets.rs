@@ -140,3 +140,48 @@ fn a_complexity_spec_over_sets_takes_its_marks_from_the_named_sweep() {
         ]
     );
 }
+
+/// `experiments/sets/conclusions.toml` is the five per-condition set specs in one grid: each
+/// condition's sets, thresholds, L grid, agents, epochs and data set are those of the spec that
+/// trains them, so every run it needs is one of theirs by run hash and it trains none of its own.
+#[test]
+fn the_conclusions_spec_is_the_per_condition_set_specs_in_one_grid() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let read = |name: &str| -> toml::Table {
+        let path = root.join("experiments/sets").join(name);
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        text.parse().unwrap_or_else(|e| panic!("{name}: {e}"))
+    };
+    let all = read("conclusions.toml");
+    let parts = [
+        ("nao2", "sweep-nao2.toml"),
+        ("nao4", "search-nao4.toml"),
+        ("kuka2", "sweep-kuka2.toml"),
+        ("kuka4", "search-kuka4.toml"),
+        ("kuka7", "search-kuka7.toml"),
+    ];
+    let conditions: Vec<&str> = all["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_str().unwrap())
+        .collect();
+    assert_eq!(conditions, parts.map(|(c, _)| c));
+    for (condition, file) in parts {
+        let part = read(file);
+        assert_eq!(
+            part["conditions"].as_array().unwrap(),
+            &[toml::Value::from(condition)],
+            "{file}"
+        );
+        for key in ["ask_likelihoods", "seeds", "epochs", "dataset_seed"] {
+            assert_eq!(all[key], part[key], "{key} of {file}");
+        }
+        for table in ["hyperparam_sets", "thresholds"] {
+            assert_eq!(
+                all[table][condition], part[table][condition],
+                "{table}.{condition} of {file}"
+            );
+        }
+    }
+}
