@@ -71,6 +71,27 @@ fn a_sweep_over_sets_writes_its_tables_and_the_conclusions() {
     // Both sets train L = 0 for four epochs with two agents: the baseline's divergence can
     // always be told.
     assert_eq!(body[4][4], "2");
+
+    // Set by set: one verdict per set and conclusion, which add up to the counts above.
+    let verdicts = csv_rows(&dir.join("sets-sweep-nao2-sets-verdicts.csv"));
+    assert_eq!(
+        verdicts[0],
+        ["condition", "set", "conclusion", "paper", "verdict"]
+    );
+    assert_eq!(verdicts.len() - 1, 2 * body.len());
+    for r in body {
+        let of: Vec<&Vec<String>> = verdicts[1..].iter().filter(|v| v[2] == r[1]).collect();
+        let sets: Vec<&str> = of.iter().map(|v| v[1].as_str()).collect();
+        assert_eq!(sets, ["nao2@trial28", "nao2@trial17"], "{r:?}");
+        let yes = of.iter().filter(|v| v[4] == "yes").count();
+        let told = of.iter().filter(|v| !v[4].is_empty()).count();
+        assert_eq!(
+            (yes.to_string(), told.to_string()),
+            (r[3].clone(), r[4].clone())
+        );
+        assert!(of.iter().all(|v| v[3] == r[2]), "{r:?}");
+    }
+    assert!(dir.join("sets-sweep-nao2-sets-verdicts.md").is_file());
 }
 
 #[test]
@@ -183,5 +204,67 @@ fn the_conclusions_spec_is_the_per_condition_set_specs_in_one_grid() {
                 "{table}.{condition} of {file}"
             );
         }
+    }
+}
+
+/// `experiments/fidelity/readings.toml` holds every fidelity grid of its folder as a set of its
+/// condition (the same condition, hyperparameter file, L grid, agents, epochs and data set, so
+/// the same runs by run hash), and otherwise only each condition's default set.
+#[test]
+fn the_readings_spec_holds_every_fidelity_grid() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let dir = root.join("experiments/fidelity");
+    let read = |path: &Path| -> toml::Table {
+        let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+        text.parse().unwrap_or_else(|e| panic!("{path:?}: {e}"))
+    };
+    let readings = read(&dir.join("readings.toml"));
+    let mut sets: Vec<(String, String, String)> = Vec::new();
+    for (condition, list) in readings["hyperparam_sets"].as_table().unwrap() {
+        for set in list.as_array().unwrap() {
+            let (file, name) = (set["file"].as_str().unwrap(), set["name"].as_str().unwrap());
+            sets.push((condition.clone(), file.to_owned(), name.to_owned()));
+        }
+    }
+    let mut grids = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.file_name().unwrap() == "readings.toml" {
+            continue;
+        }
+        let spec = read(&path);
+        for key in ["ask_likelihoods", "seeds", "epochs", "dataset_seed"] {
+            assert_eq!(readings[key], spec[key], "{key} of {path:?}");
+        }
+        for (condition, file) in spec["hyperparams"].as_table().unwrap() {
+            let file = file.as_str().unwrap();
+            let found = sets
+                .iter()
+                .position(|(c, f, _)| c == condition && f == file);
+            let found = found.unwrap_or_else(|| panic!("{path:?}: {condition} = {file}"));
+            // A grid that is another's by run hash (fig-nao4-hand is fig-nao4's set on
+            // another arm) keeps the set of its own condition.
+            assert_eq!(
+                readings["thresholds"][condition], spec["thresholds"][condition],
+                "{path:?}"
+            );
+            sets[found].2.push('✓');
+            grids += 1;
+        }
+    }
+    assert!(grids >= 17, "{grids} fidelity grids");
+    for (condition, file, name) in &sets {
+        if name.ends_with('✓') {
+            continue;
+        }
+        let paper = condition.split('-').next().unwrap();
+        assert_eq!(
+            (name.as_str(), file.as_str()),
+            (
+                "default",
+                format!("experiments/hyperparams/{paper}.toml").as_str()
+            ),
+            "{condition}: a set that no fidelity grid trains must be the condition's default"
+        );
     }
 }

@@ -311,6 +311,9 @@ pub struct AcrossSets {
     pub measurable: usize,
     /// Sets in all.
     pub sets: usize,
+    /// The verdict of each set, in the order the sets were given (`None`: its runs cannot
+    /// tell).
+    pub per_set: Vec<Option<bool>>,
 }
 
 /// How widely a conclusion holds across sets.
@@ -371,6 +374,7 @@ pub fn across_sets_of(
                 holds: verdicts.iter().filter(|v| **v == Some(true)).count(),
                 measurable: verdicts.iter().filter(|v| v.is_some()).count(),
                 sets: sets.len(),
+                per_set: verdicts,
             }
         })
         .collect()
@@ -425,6 +429,63 @@ pub fn to_csv(rows: &[AcrossSets]) -> String {
             r.sets,
             r.reach().name()
         );
+    }
+    s
+}
+
+/// Markdown: per condition one row per conclusion and one column per set, each cell that
+/// set's verdict; `labels` gives a condition's set labels in the order of
+/// [`AcrossSets::per_set`]. For a spec whose sets are readings of the learner, this is which
+/// of the paper's conclusions hold under which reading.
+pub fn verdicts_to_markdown(rows: &[AcrossSets], labels: impl Fn(&str) -> Vec<String>) -> String {
+    let mut s = String::from(
+        "The paper's conclusions, set by set (crates/report/src/conclusions.rs defines each \
+         check; \"paper\" is the same check on Table 3, or the paper's text where the table \
+         cannot tell; \"?\": the set's runs cannot tell).\n",
+    );
+    let mut condition: Option<&str> = None;
+    for r in rows {
+        if condition != Some(r.condition.as_str()) {
+            condition = Some(&r.condition);
+            let names = labels(&r.condition);
+            let _ = write!(s, "\n| {}: conclusion | paper |", r.condition);
+            for n in &names {
+                let _ = write!(s, " {n} |");
+            }
+            s.push_str("\n|---|---|");
+            s.push_str(&"---|".repeat(names.len()));
+            s.push('\n');
+        }
+        let _ = write!(
+            s,
+            "| {} | {} |",
+            r.conclusion.statement,
+            yes_no(r.paper, "—")
+        );
+        for v in &r.per_set {
+            let _ = write!(s, " {} |", yes_no(*v, "?"));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// CSV, one row per condition, set and conclusion: `condition,set,conclusion,paper,verdict`
+/// (`verdict` empty where the set's runs cannot tell).
+pub fn verdicts_to_csv(rows: &[AcrossSets], labels: impl Fn(&str) -> Vec<String>) -> String {
+    let mut s = String::from("condition,set,conclusion,paper,verdict\n");
+    for r in rows {
+        for (set, v) in labels(&r.condition).iter().zip(&r.per_set) {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{}",
+                r.condition,
+                set,
+                r.conclusion.id,
+                yes_no(r.paper, ""),
+                yes_no(*v, "")
+            );
+        }
     }
     s
 }
@@ -569,6 +630,7 @@ mod tests {
             holds,
             measurable,
             sets: 10,
+            per_set: Vec::new(),
         };
         assert_eq!(a(3, 5).reach(), Reach::Most);
         assert_eq!(a(2, 4).reach(), Reach::Some);

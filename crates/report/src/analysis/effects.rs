@@ -276,7 +276,7 @@ fn sets_analysis(
 }
 
 /// `<spec>-sets.md` / `.csv` (one row per set), `<spec>-sets-conclusions.*`,
-/// `<spec>-sets-cells.md` (each paper cell's share of agreeing sets) and
+/// `<spec>-sets-verdicts.*` (each conclusion's verdict per set), `<spec>-sets-cells.md` (each paper cell's share of agreeing sets) and
 /// `<spec>-sets-objective.svg` (the search's objective against the baseline's rise after the
 /// best).
 fn write_sets(
@@ -300,6 +300,16 @@ fn write_sets(
         out.write(
             dir.join(format!("{name}-sets-conclusions.csv")),
             &conclusions::to_csv(across),
+        )?;
+        let labels =
+            |c: &str| -> Vec<String> { table.rows_of(c).iter().map(|r| r.label.clone()).collect() };
+        out.write(
+            dir.join(format!("{name}-sets-verdicts.md")),
+            &conclusions::verdicts_to_markdown(across, labels),
+        )?;
+        out.write(
+            dir.join(format!("{name}-sets-verdicts.csv")),
+            &conclusions::verdicts_to_csv(across, labels),
         )?;
     }
     if let Some(cells) = &sets.cells {
