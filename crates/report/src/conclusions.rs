@@ -305,12 +305,6 @@ pub struct AcrossSets {
     pub condition: String,
     pub conclusion: &'static Conclusion,
     pub paper: Option<bool>,
-    /// Sets where it holds.
-    pub holds: usize,
-    /// Sets whose runs can tell.
-    pub measurable: usize,
-    /// Sets in all.
-    pub sets: usize,
     /// The verdict of each set, in the order the sets were given (`None`: its runs cannot
     /// tell).
     pub per_set: Vec<Option<bool>>,
@@ -341,8 +335,23 @@ impl Reach {
 }
 
 impl AcrossSets {
+    /// Sets where it holds.
+    pub fn holds(&self) -> usize {
+        self.per_set.iter().filter(|v| **v == Some(true)).count()
+    }
+
+    /// Sets whose runs can tell.
+    pub fn measurable(&self) -> usize {
+        self.per_set.iter().filter(|v| v.is_some()).count()
+    }
+
+    /// Sets in all.
+    pub fn sets(&self) -> usize {
+        self.per_set.len()
+    }
+
     pub fn reach(&self) -> Reach {
-        match (self.holds, self.measurable) {
+        match (self.holds(), self.measurable()) {
             (_, 0) => Reach::Untested,
             (0, _) => Reach::None,
             (h, m) if 2 * h > m => Reach::Most,
@@ -371,9 +380,6 @@ pub fn across_sets_of(
                 condition: condition.to_owned(),
                 conclusion: c,
                 paper: paper_verdict(c, paper_condition),
-                holds: verdicts.iter().filter(|v| **v == Some(true)).count(),
-                measurable: verdicts.iter().filter(|v| v.is_some()).count(),
-                sets: sets.len(),
                 per_set: verdicts,
             }
         })
@@ -405,9 +411,9 @@ pub fn to_markdown(rows: &[AcrossSets]) -> String {
             r.condition,
             r.conclusion.statement,
             yes_no(r.paper, "—"),
-            r.holds,
-            r.measurable,
-            r.sets,
+            r.holds(),
+            r.measurable(),
+            r.sets(),
             r.reach().name()
         );
     }
@@ -424,9 +430,9 @@ pub fn to_csv(rows: &[AcrossSets]) -> String {
             r.condition,
             r.conclusion.id,
             yes_no(r.paper, ""),
-            r.holds,
-            r.measurable,
-            r.sets,
+            r.holds(),
+            r.measurable(),
+            r.sets(),
             r.reach().name()
         );
     }
@@ -614,7 +620,7 @@ mod tests {
         assert_eq!(high_l_long_run(&e), Some(false));
         assert_eq!(baseline_diverges(&e), None);
         let across = across_sets("nao2", &[e.clone(), e]);
-        assert_eq!(across[1].holds, 2);
+        assert_eq!(across[1].holds(), 2);
         assert_eq!(across[1].reach(), Reach::Most);
         assert_eq!(across[2].reach(), Reach::Untested);
         assert_eq!(across[0].reach(), Reach::None);
@@ -623,14 +629,18 @@ mod tests {
 
     #[test]
     fn reach_is_a_share_of_the_sets_that_can_tell() {
-        let a = |holds, measurable| AcrossSets {
+        // `holds` sets where it holds, `measurable - holds` where it does not, and the rest of
+        // ten sets unable to tell.
+        let a = |holds: usize, measurable: usize| AcrossSets {
             condition: "nao2".into(),
             conclusion: &CONCLUSIONS[0],
             paper: None,
-            holds,
-            measurable,
-            sets: 10,
-            per_set: Vec::new(),
+            per_set: [
+                vec![Some(true); holds],
+                vec![Some(false); measurable - holds],
+                vec![None; 10 - measurable],
+            ]
+            .concat(),
         };
         assert_eq!(a(3, 5).reach(), Reach::Most);
         assert_eq!(a(2, 4).reach(), Reach::Some);
@@ -673,7 +683,7 @@ mod tests {
         let across = across_sets_of(&BAND_CONCLUSIONS, "nao2", &sets);
         let counts: Vec<(usize, usize, usize, Option<bool>)> = across
             .iter()
-            .map(|a| (a.holds, a.measurable, a.sets, a.paper))
+            .map(|a| (a.holds(), a.measurable(), a.sets(), a.paper))
             .collect();
         assert_eq!(counts, [(1, 2, 3, Some(true)), (1, 2, 3, Some(true))]);
         assert_eq!(across[0].reach(), Reach::Some);

@@ -295,7 +295,7 @@ impl ComplexityTable {
             );
         }
         // Across sets only where a task has several (one condition per task: the rows say it).
-        if self.across.iter().any(|a| a.sets > 1) {
+        if self.across.iter().any(|a| a.sets() > 1) {
             md.push('\n');
             md.push_str(&conclusions::to_markdown(&self.across));
         }

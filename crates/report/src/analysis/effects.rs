@@ -276,9 +276,9 @@ fn sets_analysis(
 }
 
 /// `<spec>-sets.md` / `.csv` (one row per set), `<spec>-sets-conclusions.*`,
-/// `<spec>-sets-verdicts.*` (each conclusion's verdict per set), `<spec>-sets-cells.md` (each paper cell's share of agreeing sets) and
-/// `<spec>-sets-objective.svg` (the search's objective against the baseline's rise after the
-/// best).
+/// `<spec>-sets-verdicts.*` (each conclusion's verdict per set), `<spec>-sets-cells.md` (each
+/// paper cell's share of agreeing sets) and `<spec>-sets-objective.svg` (the search's
+/// objective against the baseline's rise after the best).
 fn write_sets(
     spec: &Spec,
     sets: &SetsAnalysis,
