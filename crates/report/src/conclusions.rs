@@ -439,18 +439,36 @@ pub fn to_csv(rows: &[AcrossSets]) -> String {
     s
 }
 
+/// How often each set's verdict is the paper's: for the rows of one condition (all with the
+/// same number of sets), per set `(same as the paper, conclusions both can tell)`.
+pub fn as_the_paper(rows: &[AcrossSets]) -> Vec<(usize, usize)> {
+    let mut counts = vec![(0, 0); rows.first().map_or(0, AcrossSets::sets)];
+    for r in rows {
+        let Some(paper) = r.paper else { continue };
+        for (count, v) in counts.iter_mut().zip(&r.per_set) {
+            if let Some(v) = v {
+                count.1 += 1;
+                count.0 += usize::from(*v == paper);
+            }
+        }
+    }
+    counts
+}
+
 /// Markdown: per condition one row per conclusion and one column per set, each cell that
-/// set's verdict; `labels` gives a condition's set labels in the order of
+/// set's verdict, and a last row counting the verdicts that are the paper's
+/// ([`as_the_paper`]); `labels` gives a condition's set labels in the order of
 /// [`AcrossSets::per_set`]. For a spec whose sets are readings of the learner, this is which
 /// of the paper's conclusions hold under which reading.
 pub fn verdicts_to_markdown(rows: &[AcrossSets], labels: impl Fn(&str) -> Vec<String>) -> String {
     let mut s = String::from(
         "The paper's conclusions, set by set (crates/report/src/conclusions.rs defines each \
          check; \"paper\" is the same check on Table 3, or the paper's text where the table \
-         cannot tell; \"?\": the set's runs cannot tell).\n",
+         cannot tell; \"?\": the set's runs cannot tell; \"as the paper\": verdicts that are \
+         the paper's, of the conclusions both can tell).\n",
     );
     let mut condition: Option<&str> = None;
-    for r in rows {
+    for (i, r) in rows.iter().enumerate() {
         if condition != Some(r.condition.as_str()) {
             condition = Some(&r.condition);
             let names = labels(&r.condition);
@@ -472,6 +490,20 @@ pub fn verdicts_to_markdown(rows: &[AcrossSets], labels: impl Fn(&str) -> Vec<St
             let _ = write!(s, " {} |", yes_no(*v, "?"));
         }
         s.push('\n');
+        if rows
+            .get(i + 1)
+            .is_none_or(|next| next.condition != r.condition)
+        {
+            let start = rows[..i]
+                .iter()
+                .rposition(|p| p.condition != r.condition)
+                .map_or(0, |p| p + 1);
+            s.push_str("| as the paper | — |");
+            for (same, of) in as_the_paper(&rows[start..=i]) {
+                let _ = write!(s, " {same} / {of} |");
+            }
+            s.push('\n');
+        }
     }
     s
 }
@@ -505,6 +537,24 @@ mod tests {
             .iter()
             .map(|c| paper_verdict(c, condition))
             .collect()
+    }
+
+    #[test]
+    fn as_the_paper_counts_only_conclusions_both_sides_can_tell() {
+        let row = |paper: Option<bool>, per_set: Vec<Option<bool>>| AcrossSets {
+            condition: "nao2".into(),
+            conclusion: &CONCLUSIONS[0],
+            paper,
+            per_set,
+        };
+        let rows = [
+            row(Some(true), vec![Some(true), Some(false), None]),
+            row(Some(false), vec![Some(false), Some(false), Some(true)]),
+            // The paper cannot tell: no set's verdict counts.
+            row(None, vec![Some(true), Some(true), Some(true)]),
+        ];
+        assert_eq!(as_the_paper(&rows), [(2, 2), (1, 2), (0, 1)]);
+        assert!(as_the_paper(&[]).is_empty());
     }
 
     #[test]
