@@ -467,43 +467,33 @@ pub fn verdicts_to_markdown(rows: &[AcrossSets], labels: impl Fn(&str) -> Vec<St
          cannot tell; \"?\": the set's runs cannot tell; \"as the paper\": verdicts that are \
          the paper's, of the conclusions both can tell).\n",
     );
-    let mut condition: Option<&str> = None;
-    for (i, r) in rows.iter().enumerate() {
-        if condition != Some(r.condition.as_str()) {
-            condition = Some(&r.condition);
-            let names = labels(&r.condition);
-            let _ = write!(s, "\n| {}: conclusion | paper |", r.condition);
-            for n in &names {
-                let _ = write!(s, " {n} |");
+    for group in rows.chunk_by(|a, b| a.condition == b.condition) {
+        let condition = &group[0].condition;
+        let names = labels(condition);
+        let _ = write!(s, "\n| {condition}: conclusion | paper |");
+        for n in &names {
+            let _ = write!(s, " {n} |");
+        }
+        s.push_str("\n|---|---|");
+        s.push_str(&"---|".repeat(names.len()));
+        s.push('\n');
+        for r in group {
+            let _ = write!(
+                s,
+                "| {} | {} |",
+                r.conclusion.statement,
+                yes_no(r.paper, "—")
+            );
+            for v in &r.per_set {
+                let _ = write!(s, " {} |", yes_no(*v, "?"));
             }
-            s.push_str("\n|---|---|");
-            s.push_str(&"---|".repeat(names.len()));
             s.push('\n');
         }
-        let _ = write!(
-            s,
-            "| {} | {} |",
-            r.conclusion.statement,
-            yes_no(r.paper, "—")
-        );
-        for v in &r.per_set {
-            let _ = write!(s, " {} |", yes_no(*v, "?"));
+        s.push_str("| as the paper | — |");
+        for (same, of) in as_the_paper(group) {
+            let _ = write!(s, " {same} / {of} |");
         }
         s.push('\n');
-        if rows
-            .get(i + 1)
-            .is_none_or(|next| next.condition != r.condition)
-        {
-            let start = rows[..i]
-                .iter()
-                .rposition(|p| p.condition != r.condition)
-                .map_or(0, |p| p + 1);
-            s.push_str("| as the paper | — |");
-            for (same, of) in as_the_paper(&rows[start..=i]) {
-                let _ = write!(s, " {same} / {of} |");
-            }
-            s.push('\n');
-        }
     }
     s
 }
