@@ -2,8 +2,14 @@
 //! at quick scale trains its first two sets over two L and writes the per-set table, the
 //! per-cell agreement and the paper's conclusions across the sets.
 
-use crate::common::{Scratch, reproduce};
+use crate::common::{Scratch, reproduce, root};
 use std::path::Path;
+
+/// A spec file parsed as TOML, panicking with its path.
+fn read_toml(path: &Path) -> toml::Table {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+    text.parse().unwrap_or_else(|e| panic!("{path:?}: {e}"))
+}
 
 fn csv_rows(path: &Path) -> Vec<Vec<String>> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -167,12 +173,7 @@ fn a_complexity_spec_over_sets_takes_its_marks_from_the_named_sweep() {
 /// trains them, so every run it needs is one of theirs by run hash and it trains none of its own.
 #[test]
 fn the_conclusions_spec_is_the_per_condition_set_specs_in_one_grid() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let read = |name: &str| -> toml::Table {
-        let path = root.join("experiments/sets").join(name);
-        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
-        text.parse().unwrap_or_else(|e| panic!("{name}: {e}"))
-    };
+    let read = |name: &str| read_toml(&root().join("experiments/sets").join(name));
     let all = read("conclusions.toml");
     let parts = [
         ("nao2", "sweep-nao2.toml"),
@@ -212,13 +213,8 @@ fn the_conclusions_spec_is_the_per_condition_set_specs_in_one_grid() {
 /// the same runs by run hash), and otherwise only each condition's default set.
 #[test]
 fn the_readings_spec_holds_every_fidelity_grid() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let dir = root.join("experiments/fidelity");
-    let read = |path: &Path| -> toml::Table {
-        let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
-        text.parse().unwrap_or_else(|e| panic!("{path:?}: {e}"))
-    };
-    let readings = read(&dir.join("readings.toml"));
+    let dir = root().join("experiments/fidelity");
+    let readings = read_toml(&dir.join("readings.toml"));
     let mut sets: Vec<(String, String, String)> = Vec::new();
     for (condition, list) in readings["hyperparam_sets"].as_table().unwrap() {
         for set in list.as_array().unwrap() {
@@ -226,13 +222,15 @@ fn the_readings_spec_holds_every_fidelity_grid() {
             sets.push((condition.clone(), file.to_owned(), name.to_owned()));
         }
     }
+    // Which sets a fidelity grid trains.
+    let mut trained = vec![false; sets.len()];
     let mut grids = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         if path.file_name().unwrap() == "readings.toml" {
             continue;
         }
-        let spec = read(&path);
+        let spec = read_toml(&path);
         for key in ["ask_likelihoods", "seeds", "epochs", "dataset_seed"] {
             assert_eq!(readings[key], spec[key], "{key} of {path:?}");
         }
@@ -248,15 +246,12 @@ fn the_readings_spec_holds_every_fidelity_grid() {
                 readings["thresholds"][condition], spec["thresholds"][condition],
                 "{path:?}"
             );
-            sets[found].2.push('✓');
+            trained[found] = true;
             grids += 1;
         }
     }
     assert!(grids >= 17, "{grids} fidelity grids");
-    for (condition, file, name) in &sets {
-        if name.ends_with('✓') {
-            continue;
-        }
+    for ((condition, file, name), _) in sets.iter().zip(&trained).filter(|(_, t)| !**t) {
         let paper = condition.split('-').next().unwrap();
         assert_eq!(
             (name.as_str(), file.as_str()),
