@@ -21,7 +21,9 @@
 //!   agents diverge after an early optimum in every condition but KUKA 4 DoF).
 //! - **high L protects**: where L = 0 diverges, a smaller share of the highest L's agents
 //!   diverges (Discussion: high L agents do not diverge in KUKA 7, NAO 2 and KUKA 2 DoF;
-//!   Results, NAO 4 DoFs: there the higher L diverge after an earlier best).
+//!   Results, NAO 4 DoFs: there the higher L diverge after an earlier best). The shares are of
+//!   all agents, stuck ones included, so an L whose agents never learn counts as protective
+//!   (docs/REPRODUCING.md, "KUKA 7 DoF: another good set"; to be read over learning agents).
 //! - **divergence after the horizon**: where L = 0 diverges, no diverged L = 0 agent had its
 //!   best within the search's horizon (Discussion: wherever divergence occurs, the paper sees
 //!   it begin after the search's number of epochs).
