@@ -46,10 +46,16 @@ fn killed_grid_resumes_to_identical_files() {
         .spawn()
         .unwrap();
     let started = Instant::now();
+    // Finished runs only: `seedN.json`, not a `seedN.tmp.<pid>` still being written.
     let saved = |dir: &std::path::Path| {
         files(dir)
             .iter()
-            .filter(|(p, _)| p.to_string_lossy().contains("seed"))
+            .filter(|(p, _)| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .and_then(|n| n.strip_prefix("seed")?.strip_suffix(".json"))
+                    .is_some_and(|k| k.bytes().all(|b| b.is_ascii_digit()))
+            })
             .count()
     };
     while saved(&b) < 4 && started.elapsed() < Duration::from_secs(120) {
@@ -90,9 +96,10 @@ fn killed_grid_resumes_to_identical_files() {
         stderr.contains(&format!("{left}/{left} runs trained (last: ")),
         "{stderr}"
     );
-    // No temporary files left behind, and identical results.
+    // No temporary files left behind (a write the kill interrupted is removed on resuming;
+    // `shared-runs/` may keep one, see `write_atomic`), and identical results.
     assert!(
-        files(&b)
+        files(&b.join("regression/quick"))
             .iter()
             .all(|(p, _)| !p.to_string_lossy().contains(".tmp"))
     );

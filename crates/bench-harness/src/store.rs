@@ -173,12 +173,43 @@ pub fn io(path: &Path, e: impl std::fmt::Display) -> StoreError {
 }
 
 /// Writes `bytes` to `path` via a temporary file in the same folder and a rename.
+///
+/// A process killed between the two leaves its temporary `<name>.tmp.<pid>`: the next whole-grid
+/// [`Store::lock`] removes those of the grid's folder. One in `shared-runs/` stays (other
+/// grids may be writing there); nothing reads it.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
     let dir = path.parent().expect("store paths have a parent");
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
     std::fs::write(&tmp, bytes).map_err(|e| io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+}
+
+/// Whether `path` is a temporary of [`write_atomic`]: `<name>.tmp.<pid>`.
+fn is_temporary(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
+        && path
+            .file_stem()
+            .is_some_and(|stem| Path::new(stem).extension().is_some_and(|e| e == "tmp"))
+}
+
+/// Deletes the temporaries below `dir` that a writer killed between its write and its rename
+/// left behind (they hold no finished run). Only safe while no other process writes to `dir`.
+fn remove_temporaries(dir: &Path) -> Result<(), StoreError> {
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).map_err(|e| io(&d, e))? {
+            let path = entry.map_err(|e| io(&d, e))?.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if is_temporary(&path) {
+                std::fs::remove_file(&path).map_err(|e| io(&path, e))?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// [`Store::lock`] for the results folder `dir`.
@@ -209,6 +240,8 @@ fn lock_folder(dir: &Path, shard: Option<crate::grid::Shard>) -> Result<FolderLo
             whole
                 .try_lock()
                 .map_err(|e| refuse(&whole_path, "this grid or a shard of it".into(), e))?;
+            // No other process writes here now, so every temporary is a dead writer's.
+            remove_temporaries(dir)?;
             Ok(FolderLock {
                 _files: vec![whole],
             })
@@ -385,7 +418,8 @@ impl Store {
     /// process holds it. The lock files sit beside the folder: `<scale>.lock`, exclusive without
     /// a shard; shard K of N shares it with the other shards (which write disjoint runs) and
     /// holds `<scale>.lock-shard-K-of-N` alone, so two copies of one shard, or a whole grid
-    /// beside its shards, are refused.
+    /// beside its shards, are refused. The exclusive lock also removes the temporaries a killed
+    /// writer left in the folder (see [`write_atomic`]).
     pub fn lock(&self, shard: Option<crate::grid::Shard>) -> Result<FolderLock, StoreError> {
         lock_folder(&self.dir, shard)
     }
@@ -707,6 +741,32 @@ mod tests {
         assert!(matches!(store.lock(None), Err(StoreError::Locked { .. })));
         drop((zero, one));
         store.lock(None).unwrap();
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    #[test]
+    fn the_whole_grid_lock_removes_a_killed_writers_temporaries() {
+        use crate::grid::Shard;
+        let root = std::env::temp_dir().join(format!("feedfreq-stale-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let store = Store::open(&root, &spec(), false).unwrap();
+        let run = store.dir.join("nao2/L0.1");
+        std::fs::create_dir_all(&run).unwrap();
+        let names = [
+            "seed3.json",
+            "seed3.tmp.4711",
+            "seed4.tmp.json",
+            "notes.tmp",
+        ];
+        for name in names {
+            std::fs::write(run.join(name), b"{}").unwrap();
+        }
+        let present = || names.map(|n| run.join(n).exists());
+        // A shard's lock leaves them: another shard may be writing.
+        drop(store.lock(Some(Shard { index: 0, count: 2 })).unwrap());
+        assert_eq!(present(), [true; 4]);
+        drop(store.lock(None).unwrap());
+        assert_eq!(present(), [true, false, true, true]);
         std::fs::remove_dir_all(&root).unwrap();
     }
 }
