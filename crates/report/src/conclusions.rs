@@ -19,11 +19,12 @@
 //! - **L = 0 diverges**: at least one L = 0 agent rises by
 //!   [`feedfreq_stats::divergence::DIVERGED_RISE`] or more after its best (Discussion: low L
 //!   agents diverge after an early optimum in every condition but KUKA 4 DoF).
-//! - **high L protects**: where L = 0 diverges, a smaller share of the highest L's agents
-//!   diverges (Discussion: high L agents do not diverge in KUKA 7, NAO 2 and KUKA 2 DoF;
-//!   Results, NAO 4 DoFs: there the higher L diverge after an earlier best). The shares are of
-//!   all agents, stuck ones included, so an L whose agents never learn counts as protective
-//!   (docs/REPRODUCING.md, "KUKA 7 DoF: another good set"; to be read over learning agents).
+//! - **high L protects**: where an L = 0 agent that learned diverges, a smaller share of the
+//!   highest L's agents that learned diverges (Discussion: high L agents do not diverge in KUKA
+//!   7, NAO 2 and KUKA 2 DoF; Results, NAO 4 DoFs: there the higher L diverge after an earlier
+//!   best). Both shares leave the stuck agents out
+//!   ([`feedfreq_stats::divergence::STUCK_BEST`]): an L whose agents never learn has nothing
+//!   to lose, so it cannot tell (docs/REPRODUCING.md, "KUKA 7 DoF: another good set").
 //! - **divergence after the horizon**: where L = 0 diverges, no diverged L = 0 agent had its
 //!   best within the search's horizon (Discussion: wherever divergence occurs, the paper sees
 //!   it begin after the search's number of epochs).
@@ -75,8 +76,28 @@ pub struct DivergenceEvidence {
     pub baseline_diverged: usize,
     /// Diverged L = 0 agents whose best lay within the search's horizon.
     pub early_best_then_diverged: usize,
-    /// The highest L's agents and diverged agents (`None` with one schedule).
-    pub highest: Option<(usize, usize)>,
+    /// L = 0 agents that learned (not stuck) and how many of them diverged.
+    pub baseline_learned: Learned,
+    /// The same at the highest L (`None` with one schedule).
+    pub highest: Option<Learned>,
+}
+
+/// Agents of one group that learned (their best below
+/// [`feedfreq_stats::divergence::STUCK_BEST`]), and how many of those diverged.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Learned {
+    pub agents: usize,
+    pub diverged: usize,
+}
+
+impl Learned {
+    /// Read off one group's late divergence.
+    pub fn of(g: &feedfreq_stats::divergence::GroupDivergence) -> Self {
+        Learned {
+            agents: g.rise.n - g.stuck,
+            diverged: g.learned_diverged,
+        }
+    }
 }
 
 /// One of the paper's conclusions and how to check it.
@@ -144,7 +165,7 @@ pub static CONCLUSIONS: [Conclusion; 7] = [
     },
     Conclusion {
         id: "high_l_protects",
-        statement: "high L protects: a smaller share of the highest L's agents diverges",
+        statement: "high L protects: of the agents that learn, a smaller share diverges at the highest L",
         check: high_l_protects,
         // Discussion: KUKA 7, NAO 2 and KUKA 2 DoF; Results, NAO 4 DoFs: its higher L diverge; KUKA 4 DoF
         // has no divergence to protect from.
@@ -215,12 +236,13 @@ fn baseline_diverges(e: &Evidence) -> Option<bool> {
 
 fn high_l_protects(e: &Evidence) -> Option<bool> {
     let d = e.divergence?;
-    let (agents, diverged) = d.highest?;
-    if d.baseline_diverged == 0 || agents == 0 {
+    let (base, high) = (d.baseline_learned, d.highest?);
+    // Nothing to protect from, or no agent at the highest L that learned and could diverge.
+    if base.diverged == 0 || high.agents == 0 {
         return None;
     }
-    // diverged / agents < baseline_diverged / baseline_agents, in integers.
-    Some(diverged * d.baseline_agents < d.baseline_diverged * agents)
+    // high.diverged / high.agents < base.diverged / base.agents, in integers.
+    Some(high.diverged * base.agents < base.diverged * high.agents)
 }
 
 fn divergence_after_horizon(e: &Evidence) -> Option<bool> {
@@ -595,14 +617,28 @@ mod tests {
         }
     }
 
+    /// Every agent learned.
     fn diverging(base: (usize, usize), early: usize, high: (usize, usize)) -> Evidence {
+        learning(base, base, early, high)
+    }
+
+    /// `base`: L = 0 agents and diverged ones; `learned`, `high`: agents that learned and
+    /// diverged ones, at L = 0 and at the highest L.
+    fn learning(
+        base: (usize, usize),
+        learned: (usize, usize),
+        early: usize,
+        high: (usize, usize),
+    ) -> Evidence {
+        let l = |(agents, diverged)| Learned { agents, diverged };
         Evidence {
             rows: Vec::new(),
             divergence: Some(DivergenceEvidence {
                 baseline_agents: base.0,
                 baseline_diverged: base.1,
                 early_best_then_diverged: early,
-                highest: Some(high),
+                baseline_learned: l(learned),
+                highest: Some(l(high)),
             }),
             band: None,
         }
@@ -616,6 +652,15 @@ mod tests {
         // Shares, not counts: 2 of 5 against 4 of 20.
         assert_eq!(protects(&diverging((5, 2), 0, (20, 4))), Some(true));
         assert_eq!(protects(&diverging((20, 0), 0, (20, 3))), None);
+        // Stuck agents are left out: none of the highest L's learned, so it cannot tell.
+        assert_eq!(protects(&learning((20, 4), (20, 4), 0, (0, 0))), None);
+        // 1 of 4 learners against 4 of 20 is a larger share, though fewer of all 20 agents.
+        assert_eq!(
+            protects(&learning((20, 4), (20, 4), 0, (4, 1))),
+            Some(false)
+        );
+        // The L = 0 divergence was all among stuck agents: nothing to protect from.
+        assert_eq!(protects(&learning((20, 3), (15, 0), 0, (20, 0))), None);
         assert_eq!(
             baseline_diverges(&diverging((20, 0), 0, (20, 3))),
             Some(false)

@@ -291,14 +291,14 @@ impl SetsTable {
     /// a set from a file, the file (its `trial`, `rank` and `objective` empty).
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
-            "condition,set,log,trial,rank,objective,horizon,agents,at_horizon,last,best,tail,rise,diverged,early_best_then_diverged,stuck,highest_rise,highest_rise_p,highest_diverged,highest_stuck,agree,opposite,cells\n",
+            "condition,set,log,trial,rank,objective,horizon,agents,at_horizon,last,best,tail,rise,diverged,early_best_then_diverged,stuck,highest_rise,highest_rise_p,highest_diverged,highest_stuck,agree,opposite,cells,learned_diverged,highest_learned_diverged\n",
         );
         for r in &self.rows {
             let h = r.highest.as_ref();
             let opt = |x: Option<String>| x.unwrap_or_default();
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.info.condition,
                 r.label,
                 r.info.source.display(),
@@ -324,6 +324,8 @@ impl SetsTable {
                 opt(r.agreement.map(|c| (c[0] + c[1]).to_string())),
                 opt(r.agreement.map(|c| c[4].to_string())),
                 opt(r.agreement.map(|c| c.iter().sum::<usize>().to_string())),
+                r.baseline.learned_diverged,
+                opt(h.map(|g| g.learned_diverged.to_string())),
             );
         }
         s

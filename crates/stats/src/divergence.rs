@@ -62,6 +62,9 @@ pub struct GroupDivergence {
     pub stuck: usize,
     /// Agents whose rise is at least [`DIVERGED_RISE`].
     pub diverged: usize,
+    /// Of those, the agents that had learned first (their best below [`STUCK_BEST`]): the
+    /// divergence "after reaching an initial local optimum" of the paper's Discussion.
+    pub learned_diverged: usize,
     /// Against the baseline (`None` for the baseline): the difference of mean rises in
     /// percentage points and its p-value.
     pub vs_baseline: Option<Cell>,
@@ -102,6 +105,11 @@ pub fn divergence(groups: &[Group], baseline: usize) -> Result<Vec<GroupDivergen
                 rise,
                 stuck: bests.iter().filter(|&&b| b >= STUCK_BEST).count(),
                 diverged: r.iter().filter(|&&x| x >= DIVERGED_RISE).count(),
+                learned_diverged: r
+                    .iter()
+                    .zip(&bests)
+                    .filter(|&(&x, &b)| x >= DIVERGED_RISE && b < STUCK_BEST)
+                    .count(),
                 vs_baseline,
             })
         })
@@ -195,6 +203,24 @@ mod tests {
         };
         let d = divergence(std::slice::from_ref(&group), 0).unwrap();
         assert_eq!((d[0].stuck, d[0].diverged), (3, 0));
+    }
+
+    #[test]
+    fn only_agents_that_learned_count_as_learned_then_diverged() {
+        // Best 0.05 then 0.40 (learned, diverged); best 0.20 then 0.45 (stuck, diverged);
+        // best 0.05 then 0.08 (learned, steady).
+        let group = Group {
+            label: "0".into(),
+            curves: [(0.05, 0.40), (0.20, 0.45), (0.05, 0.08)]
+                .iter()
+                .map(|&(best, end)| curve(&[0.9, best, end]))
+                .collect(),
+        };
+        let d = divergence(std::slice::from_ref(&group), 0).unwrap();
+        assert_eq!(
+            (d[0].stuck, d[0].diverged, d[0].learned_diverged),
+            (1, 2, 1)
+        );
     }
 
     #[test]

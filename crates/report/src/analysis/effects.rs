@@ -377,7 +377,8 @@ fn conclusions_across_sets(
                     baseline_agents: r.agents,
                     baseline_diverged: r.baseline.diverged,
                     early_best_then_diverged: r.early_best_then_diverged,
-                    highest: r.highest.as_ref().map(|h| (h.rise.n, h.diverged)),
+                    baseline_learned: conclusions::Learned::of(&r.baseline),
+                    highest: r.highest.as_ref().map(conclusions::Learned::of),
                 }),
                 band: None,
             })
