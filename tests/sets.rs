@@ -36,6 +36,19 @@ fn a_sweep_over_sets_writes_its_tables_and_the_conclusions() {
     // `[quick] sets = 2`: the first two trials of the first log, in the spec's order.
     assert_eq!(labels, ["nao2@trial28", "nao2@trial17"]);
     assert!(dir.join("sets-sweep-nao2-sets-cells.md").is_file());
+    // Diverged agents that had learned first are some of the diverged ones, per set and L.
+    let col = |name: &str| sets[0].iter().position(|c| c == name).unwrap();
+    for r in &sets[1..] {
+        for (all, learned) in [
+            ("diverged", "learned_diverged"),
+            ("highest_diverged", "highest_learned_diverged"),
+        ] {
+            let n = |c: &str| r[col(c)].parse::<usize>().unwrap();
+            assert!(n(learned) <= n(all), "{r:?}");
+        }
+    }
+    let overview = std::fs::read_to_string(dir.join("sets-sweep-nao2-sets-overview.svg")).unwrap();
+    assert!(labels.iter().all(|l| overview.contains(l)), "{overview}");
 
     let conclusions = csv_rows(&dir.join("sets-sweep-nao2-sets-conclusions.csv"));
     assert_eq!(

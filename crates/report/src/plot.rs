@@ -5,6 +5,7 @@
 //! coloured by agreement. The SVG backend needs no system fonts.
 
 use crate::paper::{Agreement, PaperComparison, ours_text, paper_text};
+use crate::table_order::first_appearance;
 use feedfreq_stats::MeanCurve;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -535,20 +536,28 @@ pub fn agreement(path: &Path, title: &str, comparison: &PaperComparison) -> Plot
         }
         y += CELL_H;
     }
-    // Legend: the six categories, three per line.
-    y += 14;
+    agreement_legend(&root, y + 14, width).map_err(&e)?;
+    root.present().map_err(&e)
+}
+
+/// The six [`Agreement`] categories as swatches, three per line, from `top`.
+fn agreement_legend(
+    root: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    top: i32,
+    width: i32,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let font =
+        TextStyle::from(("sans-serif", 12).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
     for (k, a) in Agreement::ALL.iter().enumerate() {
         let x = 10 + (k as i32 % 3) * ((width - 20) / 3);
-        let ly = y + (k as i32 / 3) * 22;
+        let ly = top + (k as i32 / 3) * 22;
         root.draw(&Rectangle::new(
             [(x, ly - 7), (x + 14, ly + 7)],
             agreement_colour(*a).filled(),
-        ))
-        .map_err(&e)?;
-        root.draw(&Text::new(a.title().to_owned(), (x + 20, ly), left(12)))
-            .map_err(&e)?;
+        ))?;
+        root.draw(&Text::new(a.title().to_owned(), (x + 20, ly), font.clone()))?;
     }
-    root.present().map_err(&e)
+    Ok(())
 }
 
 #[cfg(test)]
@@ -629,6 +638,52 @@ mod tests {
     }
 
     #[test]
+    fn sets_overview_has_a_bar_per_category_and_the_learners_counts() {
+        let d = |agents, stuck, learned_diverged| SetDivergence {
+            agents,
+            stuck,
+            learned_diverged,
+        };
+        let rows = [
+            SetOverview {
+                condition: "kuka2".into(),
+                label: "kuka2@trial50".into(),
+                agreement: Some([3, 15, 12, 11, 9, 0]),
+                baseline: d(20, 2, 8),
+                highest: d(20, 14, 0),
+            },
+            SetOverview {
+                condition: "nao2".into(),
+                label: "nao2@s2-trial40".into(),
+                agreement: None,
+                baseline: d(20, 0, 15),
+                highest: d(20, 19, 1),
+            },
+        ];
+        let path =
+            std::env::temp_dir().join(format!("feedfreq-overview-{}.svg", std::process::id()));
+        sets_overview(&path, "test", "0", "0.99", &rows).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        // Background; five non-empty categories; per set two share bars on their grey ground;
+        // the legend's six swatches.
+        assert_eq!(svg.matches("<rect").count(), 1 + 5 + 2 * 2 * 2 + 6);
+        for text in [
+            "kuka2@trial50",
+            "8 of 18 (2 stuck)",
+            "0 of 6 (14 stuck)",
+            "15 of 20",
+            "1 of 1 (19 stuck)",
+            "not compared",
+            "L = 0.99 (light)",
+        ] {
+            assert!(svg.contains(text), "{text} missing");
+        }
+        // The 15 cells neither significant take 15 of 50 of the bar's 420 pixels.
+        assert!(svg.contains("width=\"126\""), "{svg}");
+    }
+
+    #[test]
     fn thresholded_legend_sits_beside_the_plot() {
         // Points in every corner, as KUKA 7 DoF has them: no legend position inside the plot
         // would be free, so the labels must lie right of the plot's 900 pixels.
@@ -676,6 +731,169 @@ mod tests {
         assert_eq!(tick_label(1.0), "1");
         assert_eq!(tick_label(0.001_234_9), "0.00123");
     }
+}
+
+/// Late divergence of one group of a set, for [`sets_overview`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SetDivergence {
+    pub agents: usize,
+    pub stuck: usize,
+    /// Diverged agents that had learned first (their best below the stuck line).
+    pub learned_diverged: usize,
+}
+
+/// One hyperparameter set's row on [`sets_overview`].
+#[derive(Debug)]
+pub struct SetOverview {
+    pub condition: String,
+    pub label: String,
+    /// Its Table 3 cells per [`Agreement`] (in [`Agreement::ALL`]'s order), if compared.
+    pub agreement: Option<[usize; 6]>,
+    pub baseline: SetDivergence,
+    pub highest: SetDivergence,
+}
+
+/// Across hyperparameter sets, one row per set, grouped by condition: left, its Table 3 cells
+/// as one bar split by [`Agreement`] (the colours of [`agreement`]); right, the share of the
+/// agents that learned which diverged, at L = 0 (dark) and at the highest L (light), with the
+/// counts and the stuck agents beside each bar.
+pub fn sets_overview(
+    path: &Path,
+    title: &str,
+    baseline: &str,
+    highest: &str,
+    rows: &[SetOverview],
+) -> PlotResult {
+    const LABEL_W: i32 = 150;
+    const BAR_W: i32 = 420;
+    const SHARE_W: i32 = 200;
+    const ROW_H: i32 = 32;
+    const TOP: i32 = 80;
+    const GAP: i32 = 12;
+    const LEGEND_H: i32 = 70;
+    let conditions = first_appearance(rows.iter().map(|r| r.condition.as_str())).len() as i32;
+    let width = 10 + LABEL_W + BAR_W + 30 + SHARE_W + 190;
+    let height = TOP + ROW_H * rows.len() as i32 + GAP * (conditions - 1).max(0) + LEGEND_H;
+    let e = err(path);
+    let root = SVGBackend::new(path, (width as u32, height as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let font = |size: u32, h: HPos| {
+        TextStyle::from(("sans-serif", size).into_font()).pos(Pos::new(h, VPos::Center))
+    };
+    root.draw(&Text::new(
+        title.to_owned(),
+        (width / 2, 16),
+        font(18, HPos::Center),
+    ))
+    .map_err(&e)?;
+    let bar_x = 10 + LABEL_W;
+    let share_x = bar_x + BAR_W + 30;
+    root.draw(&Text::new(
+        "Table 3 cells by agreement with the paper".to_owned(),
+        (bar_x + BAR_W / 2, TOP - 20),
+        font(13, HPos::Center),
+    ))
+    .map_err(&e)?;
+    root.draw(&Text::new(
+        format!("diverged of the agents that learn: L = {baseline} (dark), L = {highest} (light)"),
+        (share_x, TOP - 20),
+        font(13, HPos::Left),
+    ))
+    .map_err(&e)?;
+    let dark = RGBColor(55, 71, 79);
+    let light = RGBColor(144, 164, 174);
+    let mut y = TOP;
+    let mut previous: Option<&str> = None;
+    for r in rows {
+        if previous.is_some_and(|p| p != r.condition) {
+            y += GAP;
+        }
+        previous = Some(&r.condition);
+        root.draw(&Text::new(
+            r.label.clone(),
+            (10, y + ROW_H / 2),
+            font(13, HPos::Left),
+        ))
+        .map_err(&e)?;
+        match r.agreement {
+            Some(counts) => {
+                let total: usize = counts.iter().sum();
+                // Ends rounded from the running count, so the segments fill the bar exactly.
+                let end = |cum: usize| {
+                    bar_x + (BAR_W as f64 * cum as f64 / total.max(1) as f64).round() as i32
+                };
+                let mut cum = 0;
+                for (a, &n) in Agreement::ALL.iter().zip(&counts) {
+                    let x = end(cum);
+                    cum += n;
+                    if n == 0 {
+                        continue;
+                    }
+                    let w = end(cum) - x;
+                    root.draw(&Rectangle::new(
+                        [(x, y + 4), (x + w, y + ROW_H - 4)],
+                        agreement_colour(*a).filled(),
+                    ))
+                    .map_err(&e)?;
+                    if w >= 16 {
+                        root.draw(&Text::new(
+                            n.to_string(),
+                            (x + w / 2, y + ROW_H / 2),
+                            font(11, HPos::Center),
+                        ))
+                        .map_err(&e)?;
+                    }
+                }
+            }
+            None => {
+                root.draw(&Text::new(
+                    "not compared".to_owned(),
+                    (bar_x, y + ROW_H / 2),
+                    font(12, HPos::Left),
+                ))
+                .map_err(&e)?;
+            }
+        }
+        for (k, (d, c)) in [(r.baseline, dark), (r.highest, light)].iter().enumerate() {
+            let learned = d.agents - d.stuck;
+            let by = y + 4 + k as i32 * 12;
+            let w = if learned > 0 {
+                (SHARE_W as f64 * d.learned_diverged as f64 / learned as f64).round() as i32
+            } else {
+                0
+            };
+            // The whole width is every agent that learned.
+            root.draw(&Rectangle::new(
+                [(share_x, by), (share_x + SHARE_W, by + 10)],
+                RGBColor(236, 239, 241).filled(),
+            ))
+            .map_err(&e)?;
+            root.draw(&Rectangle::new(
+                [(share_x, by), (share_x + w, by + 10)],
+                c.filled(),
+            ))
+            .map_err(&e)?;
+            let stuck = if d.stuck > 0 {
+                format!(" ({} stuck)", d.stuck)
+            } else {
+                String::new()
+            };
+            root.draw(&Text::new(
+                format!("{} of {}{stuck}", d.learned_diverged, learned),
+                (share_x + SHARE_W + 6, by + 5),
+                font(10, HPos::Left),
+            ))
+            .map_err(&e)?;
+        }
+        root.draw(&PathElement::new(
+            vec![(share_x, y + 2), (share_x, y + ROW_H - 2)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(&e)?;
+        y += ROW_H;
+    }
+    agreement_legend(&root, y + 16, width).map_err(&e)?;
+    root.present().map_err(&e)
 }
 
 /// One threshold's probabilities of improvement over L = 0 on the PoI figure.

@@ -277,8 +277,10 @@ fn sets_analysis(
 
 /// `<spec>-sets.md` / `.csv` (one row per set), `<spec>-sets-conclusions.*`,
 /// `<spec>-sets-verdicts.*` (each conclusion's verdict per set), `<spec>-sets-cells.md` (each
-/// paper cell's share of agreeing sets) and `<spec>-sets-objective.svg` (the search's
-/// objective against the baseline's rise after the best).
+/// paper cell's share of agreeing sets), `<spec>-sets-objective.svg` (the search's
+/// objective against the baseline's rise after the best) and, with more than one L,
+/// `<spec>-sets-overview.svg` (per set its agreement with Table 3 and its diverged agents at
+/// the baseline and the highest L).
 fn write_sets(
     spec: &Spec,
     sets: &SetsAnalysis,
@@ -352,6 +354,31 @@ fn write_sets(
             "a diverged agent",
             &series,
         )
+    })?;
+    let Some(highest) = &sets.highest else {
+        return Ok(());
+    };
+    let late = |g: &feedfreq_stats::divergence::GroupDivergence| plot::SetDivergence {
+        agents: g.rise.n,
+        stuck: g.stuck,
+        learned_diverged: g.learned_diverged,
+    };
+    let rows: Vec<plot::SetOverview> = table
+        .rows
+        .iter()
+        .filter_map(|r| {
+            Some(plot::SetOverview {
+                condition: r.info.condition.clone(),
+                label: r.label.clone(),
+                agreement: r.agreement,
+                baseline: late(&r.baseline),
+                highest: late(r.highest.as_ref()?),
+            })
+        })
+        .collect();
+    let title = format!("{name}: agreement with Table 3 and late divergence, set by set");
+    out.plot(dir.join(format!("{name}-sets-overview.svg")), |path| {
+        plot::sets_overview(path, &title, &sets.baseline, highest, &rows)
     })
 }
 
