@@ -221,6 +221,28 @@ fn the_conclusions_spec_is_the_per_condition_set_specs_in_one_grid() {
     }
 }
 
+/// `experiments/sets/complexity.toml` measures the sets of `conclusions.toml` as fig-complexity
+/// measures the shipped ones: the same sets, so its marks are that spec's, and fig-complexity's
+/// L grid, agents, epoch, data set and early thresholds, so the shipped sets' runs are its own.
+#[test]
+fn the_complexity_spec_over_sets_is_fig_complexity_under_the_conclusions_sets() {
+    let read = |path: &str| read_toml(&root().join("experiments").join(path));
+    let spec = read("sets/complexity.toml");
+    let (sets, figure) = (read("sets/conclusions.toml"), read("fig-complexity.toml"));
+    assert_eq!(spec["hyperparam_sets"], sets["hyperparam_sets"]);
+    assert_eq!(spec["marks"].as_array().unwrap(), &[sets["name"].clone()]);
+    for key in [
+        "conditions",
+        "ask_likelihoods",
+        "seeds",
+        "epochs",
+        "dataset_seed",
+        "thresholds",
+    ] {
+        assert_eq!(spec[key], figure[key], "{key}");
+    }
+}
+
 /// `experiments/fidelity/readings.toml` holds every fidelity grid of its folder as a set of its
 /// condition (the same condition, hyperparameter file, L grid, agents, epochs and data set, so
 /// the same runs by run hash), and otherwise only each condition's default set.
