@@ -29,6 +29,14 @@ pub const MEASURES: [(&str, Measure); 8] = [
     ("actor updates per step", |c| c.actor_updates_per_step),
 ];
 
+/// How far above its best an agent's failure rate must lie for its rise to have begun: five
+/// points, half of [`DIVERGED_RISE`].
+pub const ONSET_RISE: f64 = 0.05;
+
+/// How many times its value at the best epoch the TD-error variance must reach for the critic
+/// to count as blown up.
+pub const TD_BLOWUP: f64 = 10.0;
+
 /// One agent: whether it diverged, and each measure at its best and its last epoch.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AgentCapacity {
@@ -40,6 +48,35 @@ pub struct AgentCapacity {
     pub diverged: bool,
     pub at_best: [f64; 8],
     pub at_last: [f64; 8],
+    /// The first epoch (1-based) after the best whose failure rate lies [`ONSET_RISE`] or more
+    /// above the best; `None` if none does.
+    pub rise_onset: Option<usize>,
+    /// The first epoch after the best whose TD-error variance is at least [`TD_BLOWUP`] times
+    /// the best epoch's (and above 0); `None` if none is.
+    pub td_blowup: Option<usize>,
+}
+
+/// Whether a critic's blow-up came before the rise, in its epoch, after it, or not at all.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Onset {
+    Before,
+    Same,
+    After,
+    Never,
+}
+
+impl AgentCapacity {
+    /// The TD-error variance's blow-up against the rise; `None` for an agent whose failure
+    /// rate never rose [`ONSET_RISE`] above its best.
+    pub fn onset(&self) -> Option<Onset> {
+        let rise = self.rise_onset?;
+        Some(match self.td_blowup {
+            None => Onset::Never,
+            Some(b) if b < rise => Onset::Before,
+            Some(b) if b == rise => Onset::Same,
+            Some(_) => Onset::After,
+        })
+    }
 }
 
 /// Every agent with capacity records, in run order (stopped runs left out); `None` if no
@@ -63,6 +100,12 @@ pub fn agents(runs: &[(String, String, &RunRecord)]) -> Option<Vec<AgentCapacity
         };
         let tail = &rates[rates.len() - tail_len(rates.len())..];
         let rise = tail.iter().sum::<f64>() / tail.len() as f64 - rates[best_i];
+        let td: Vec<Option<f64>> = r
+            .epochs
+            .iter()
+            .map(|e| e.capacity.as_ref().map(|c| c.td_variance))
+            .collect();
+        let (rise_onset, td_blowup) = onsets(&rates, &td, best_i);
         out.push(AgentCapacity {
             condition: condition.clone(),
             schedule: schedule.clone(),
@@ -71,9 +114,23 @@ pub fn agents(runs: &[(String, String, &RunRecord)]) -> Option<Vec<AgentCapacity
             diverged: rise >= DIVERGED_RISE,
             at_best: MEASURES.map(|(_, m)| m(best_c)),
             at_last: MEASURES.map(|(_, m)| m(last_c)),
+            rise_onset,
+            td_blowup,
         });
     }
     (!out.is_empty()).then_some(out)
+}
+
+/// Per agent, from its failure rates and TD-error variances per epoch and its best epoch's
+/// index: the epochs (1-based) of [`AgentCapacity::rise_onset`] and
+/// [`AgentCapacity::td_blowup`].
+fn onsets(rates: &[f64], td: &[Option<f64>], best: usize) -> (Option<usize>, Option<usize>) {
+    let first =
+        |hit: &dyn Fn(usize) -> bool| (best + 1..rates.len()).find(|&i| hit(i)).map(|i| i + 1);
+    let rise = first(&|i| rates[i] >= rates[best] + ONSET_RISE);
+    let blowup = td[best]
+        .and_then(|at_best| first(&|i| td[i].is_some_and(|v| v > 0.0 && v >= TD_BLOWUP * at_best)));
+    (rise, blowup)
 }
 
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
@@ -154,6 +211,34 @@ pub fn to_markdown(agents: &[AgentCapacity]) -> String {
             let _ = writeln!(s, "| {c} | {name} | {} | {} | {p} |", side(&d), side(&o));
         }
     }
+    let _ = write!(
+        s,
+        "\nDoes the critic's blow-up announce the rise? Diverged agents by when their TD-error \
+         variance first reached {TD_BLOWUP:.0} times its value at the best epoch, against the \
+         first epoch whose failure rate lay {:.0} points above the best (\"no rise after the \
+         best\": a noisy agent whose tail lies above a best in or near its last epoch):\n\n\
+         | condition | diverged | before | same epoch | after | never | no rise after the best |\n\
+         |---|---|---|---|---|---|---|\n",
+        100.0 * ONSET_RISE
+    );
+    for c in first_appearance(agents.iter().map(|a| a.condition.as_str())) {
+        let onsets: Vec<Option<Onset>> = agents
+            .iter()
+            .filter(|a| a.condition == c && a.diverged)
+            .map(AgentCapacity::onset)
+            .collect();
+        let n = |o: Option<Onset>| onsets.iter().filter(|&&x| x == o).count();
+        let _ = writeln!(
+            s,
+            "| {c} | {} | {} | {} | {} | {} | {} |",
+            onsets.len(),
+            n(Some(Onset::Before)),
+            n(Some(Onset::Same)),
+            n(Some(Onset::After)),
+            n(Some(Onset::Never)),
+            n(None)
+        );
+    }
     s
 }
 
@@ -170,4 +255,47 @@ pub fn to_csv(agents: &[AgentCapacity]) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_blowup_is_dated_against_the_rise_after_the_best() {
+        // Best at epoch 2 (index 1); the rate is 5 points above it from epoch 4 on.
+        let rates = [0.5, 0.02, 0.05, 0.08, 0.3];
+        let td = |v: [f64; 5]| v.map(Some);
+        let before = onsets(&rates, &td([1.0, 0.1, 1.2, 2.0, 3.0]), 1);
+        assert_eq!(before, (Some(4), Some(3)));
+        // Ten times 0.1 is reached only in the rise's epoch: the same epoch.
+        assert_eq!(
+            onsets(&rates, &td([9.0, 0.1, 0.9, 1.0, 3.0]), 1),
+            (Some(4), Some(4))
+        );
+        // An epoch before the best does not count; never blown up.
+        assert_eq!(
+            onsets(&rates, &td([9.0, 0.1, 0.2, 0.2, 0.2]), 1),
+            (Some(4), None)
+        );
+        // No capacity at the best: no blow-up to date.
+        let none = [Some(1.0), None, Some(5.0), Some(5.0), Some(5.0)];
+        assert_eq!(onsets(&rates, &none, 1), (Some(4), None));
+        let agent = |rise_onset, td_blowup| AgentCapacity {
+            condition: "nao4".into(),
+            schedule: "0.99".into(),
+            seed: 1,
+            rise: 0.2,
+            diverged: true,
+            at_best: [0.0; 8],
+            at_last: [0.0; 8],
+            rise_onset,
+            td_blowup,
+        };
+        assert_eq!(agent(Some(4), Some(3)).onset(), Some(Onset::Before));
+        assert_eq!(agent(Some(4), Some(4)).onset(), Some(Onset::Same));
+        assert_eq!(agent(Some(4), Some(9)).onset(), Some(Onset::After));
+        assert_eq!(agent(Some(4), None).onset(), Some(Onset::Never));
+        assert_eq!(agent(None, Some(2)).onset(), None);
+    }
 }
