@@ -11,6 +11,7 @@ use crate::table_order::first_appearance;
 use feedfreq_bench_harness::store::RunRecord;
 use feedfreq_cacla::Capacity;
 use feedfreq_stats::divergence::{DIVERGED_RISE, tail_len};
+use feedfreq_stats::effect_table::Cell;
 use feedfreq_stats::rank_sum;
 use std::fmt::Write as _;
 
@@ -211,6 +212,7 @@ pub fn to_markdown(agents: &[AgentCapacity]) -> String {
             let _ = writeln!(s, "| {c} | {name} | {} | {} | {p} |", side(&d), side(&o));
         }
     }
+    s.push_str(&per_l_markdown(agents));
     let _ = write!(
         s,
         "\nDoes the critic's blow-up announce the rise? Diverged agents by when their TD-error \
@@ -238,6 +240,56 @@ pub fn to_markdown(agents: &[AgentCapacity]) -> String {
             n(Some(Onset::Never)),
             n(None)
         );
+    }
+    s
+}
+
+/// Per condition and measure, each L's change from the best to the last epoch against the
+/// condition's first L (the baseline): the difference of mean changes where a two-sided
+/// rank-sum test gives p < 0.05, as the effect tables mark it.
+fn per_l_markdown(agents: &[AgentCapacity]) -> String {
+    let mut s = String::from(
+        "\nDo agents taught more lose less? Per L, each measure's change from the best to the last \
+         epoch against the baseline L: difference of mean changes where a two-sided rank-sum test \
+         gives p < 0.05 (◆; ★ p < 0.001), - where not:\n",
+    );
+    for c in first_appearance(agents.iter().map(|a| a.condition.as_str())) {
+        let of_c: Vec<&AgentCapacity> = agents.iter().filter(|a| a.condition == c).collect();
+        let schedules = first_appearance(of_c.iter().map(|a| a.schedule.as_str()));
+        let Some((base, rest)) = schedules.split_first() else {
+            continue;
+        };
+        let _ = write!(s, "\n| {c} | L = {base} |");
+        for l in rest {
+            let _ = write!(s, " L = {l} |");
+        }
+        s.push_str("\n|---|---|");
+        s.push_str(&"---|".repeat(rest.len()));
+        for (m, (name, _)) in MEASURES.iter().enumerate() {
+            let change = |l: &str| -> Vec<f64> {
+                of_c.iter()
+                    .filter(|a| a.schedule == l)
+                    .map(|a| a.at_last[m] - a.at_best[m])
+                    .collect()
+            };
+            let b = change(base);
+            let _ = write!(s, "\n| {name} | {:+.3} |", mean(b.iter().copied()));
+            for l in rest {
+                let x = change(l);
+                let cell = rank_sum(&x, &b).ok().map(|t| Cell {
+                    label: (*l).to_owned(),
+                    effect_pp: mean(x.iter().copied()) - mean(b.iter().copied()),
+                    p_value: t.p_value,
+                });
+                match cell {
+                    Some(cell) if cell.significant() => {
+                        let _ = write!(s, " {:+.3}{} |", cell.effect_pp, cell.marker());
+                    }
+                    _ => s.push_str(" - |"),
+                }
+            }
+        }
+        s.push('\n');
     }
     s
 }
@@ -297,5 +349,43 @@ mod tests {
         assert_eq!(agent(Some(4), Some(9)).onset(), Some(Onset::After));
         assert_eq!(agent(Some(4), None).onset(), Some(Onset::Never));
         assert_eq!(agent(None, Some(2)).onset(), None);
+    }
+
+    #[test]
+    fn each_l_is_compared_with_the_baseline_measure_by_measure() {
+        // Eight agents per L; at L = 0 the actor's dormant share grows by 1 from the best to the
+        // last epoch (plus a little spread), at L = 0.9 it does not move; every other measure
+        // moves alike.
+        let agent = |schedule: &str, k: usize, grows: bool| {
+            let mut at_last = [k as f64 * 0.01; 8];
+            if grows {
+                at_last[0] += 1.0;
+            }
+            AgentCapacity {
+                condition: "nao2".into(),
+                schedule: schedule.into(),
+                seed: k as u64,
+                rise: 0.0,
+                diverged: false,
+                at_best: [0.0; 8],
+                at_last,
+                rise_onset: None,
+                td_blowup: None,
+            }
+        };
+        let agents: Vec<AgentCapacity> = (0..8)
+            .map(|k| agent("0", k, true))
+            .chain((0..8).map(|k| agent("0.9", k, false)))
+            .collect();
+        let md = per_l_markdown(&agents);
+        assert!(md.contains("| nao2 | L = 0 | L = 0.9 |"), "{md}");
+        assert!(
+            md.contains("| actor dormant (tau 0.1) | +1.035 | -1.000"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| critic dormant (tau 0.1) | +0.035 | - |"),
+            "{md}"
+        );
     }
 }
