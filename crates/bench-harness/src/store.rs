@@ -180,19 +180,22 @@ pub fn io(path: &Path, e: impl std::fmt::Display) -> StoreError {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
     let dir = path.parent().expect("store paths have a parent");
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
-    let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
+    let tmp = path.with_extension(format!("{TEMPORARY}.{}", std::process::id()));
     std::fs::write(&tmp, bytes).map_err(|e| io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| io(path, e))
 }
 
-/// Whether `path` is a temporary of [`write_atomic`]: `<name>.tmp.<pid>`.
+/// The marker of [`write_atomic`]'s temporaries, `<name>.tmp.<pid>`.
+const TEMPORARY: &str = "tmp";
+
+/// Whether `path` is a temporary of [`write_atomic`].
 fn is_temporary(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
         .is_some_and(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
         && path
             .file_stem()
-            .is_some_and(|stem| Path::new(stem).extension().is_some_and(|e| e == "tmp"))
+            .is_some_and(|stem| Path::new(stem).extension().is_some_and(|e| e == TEMPORARY))
 }
 
 /// Deletes the temporaries below `dir` that a writer killed between its write and its rename

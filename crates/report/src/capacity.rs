@@ -67,6 +67,11 @@ pub enum Onset {
 }
 
 impl AgentCapacity {
+    /// Measure `m`'s change from the best to the last epoch.
+    pub fn change(&self, m: usize) -> f64 {
+        self.at_last[m] - self.at_best[m]
+    }
+
     /// The TD-error variance's blow-up against the rise; `None` for an agent whose failure
     /// rate never rose [`ONSET_RISE`] above its best.
     pub fn onset(&self) -> Option<Onset> {
@@ -194,7 +199,7 @@ pub fn to_markdown(agents: &[AgentCapacity]) -> String {
                 agents
                     .iter()
                     .filter(|a| a.condition == c && a.diverged == diverged)
-                    .map(|a| a.at_last[m] - a.at_best[m])
+                    .map(|a| a.change(m))
                     .collect()
             };
             let (d, o) = (change(true), change(false));
@@ -269,7 +274,7 @@ fn per_l_markdown(agents: &[AgentCapacity]) -> String {
             let change = |l: &str| -> Vec<f64> {
                 of_c.iter()
                     .filter(|a| a.schedule == l)
-                    .map(|a| a.at_last[m] - a.at_best[m])
+                    .map(|a| a.change(m))
                     .collect()
             };
             let b = change(base);

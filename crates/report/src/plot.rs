@@ -4,6 +4,7 @@
 //! detrimental points in red; the comparison with the paper's Table 3 as a grid of cells
 //! coloured by agreement. The SVG backend needs no system fonts.
 
+use crate::conclusions::Learned;
 use crate::paper::{Agreement, PaperComparison, ours_text, paper_text};
 use crate::table_order::first_appearance;
 use feedfreq_stats::MeanCurve;
@@ -639,10 +640,13 @@ mod tests {
 
     #[test]
     fn sets_overview_has_a_bar_per_category_and_the_learners_counts() {
-        let d = |agents, stuck, learned_diverged| SetDivergence {
-            agents,
+        // (agents, stuck, diverged after learning)
+        let d = |agents: usize, stuck, diverged| SetDivergence {
+            learned: Learned {
+                agents: agents - stuck,
+                diverged,
+            },
             stuck,
-            learned_diverged,
         };
         let rows = [
             SetOverview {
@@ -733,13 +737,21 @@ mod tests {
     }
 }
 
-/// Late divergence of one group of a set, for [`sets_overview`].
+/// Late divergence of one group of a set, for [`sets_overview`]: its agents that learned and
+/// diverged, and its stuck ones.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct SetDivergence {
-    pub agents: usize,
+    pub learned: Learned,
     pub stuck: usize,
-    /// Diverged agents that had learned first (their best below the stuck line).
-    pub learned_diverged: usize,
+}
+
+impl SetDivergence {
+    pub fn of(g: &feedfreq_stats::divergence::GroupDivergence) -> Self {
+        SetDivergence {
+            learned: Learned::of(g),
+            stuck: g.stuck,
+        }
+    }
 }
 
 /// One hyperparameter set's row on [`sets_overview`].
@@ -855,10 +867,10 @@ pub fn sets_overview(
             }
         }
         for (k, (d, c)) in [(r.baseline, dark), (r.highest, light)].iter().enumerate() {
-            let learned = d.agents - d.stuck;
+            let learned = d.learned.agents;
             let by = y + 4 + k as i32 * 12;
             let w = if learned > 0 {
-                (SHARE_W as f64 * d.learned_diverged as f64 / learned as f64).round() as i32
+                (SHARE_W as f64 * d.learned.diverged as f64 / learned as f64).round() as i32
             } else {
                 0
             };
@@ -879,7 +891,7 @@ pub fn sets_overview(
                 String::new()
             };
             root.draw(&Text::new(
-                format!("{} of {}{stuck}", d.learned_diverged, learned),
+                format!("{} of {}{stuck}", d.learned.diverged, learned),
                 (share_x + SHARE_W + 6, by + 5),
                 font(10, HPos::Left),
             ))

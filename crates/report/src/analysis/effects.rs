@@ -358,11 +358,6 @@ fn write_sets(
     let Some(highest) = &sets.highest else {
         return Ok(());
     };
-    let late = |g: &feedfreq_stats::divergence::GroupDivergence| plot::SetDivergence {
-        agents: g.rise.n,
-        stuck: g.stuck,
-        learned_diverged: g.learned_diverged,
-    };
     let rows: Vec<plot::SetOverview> = table
         .rows
         .iter()
@@ -371,8 +366,8 @@ fn write_sets(
                 condition: r.info.condition.clone(),
                 label: r.label.clone(),
                 agreement: r.agreement,
-                baseline: late(&r.baseline),
-                highest: late(r.highest.as_ref()?),
+                baseline: plot::SetDivergence::of(&r.baseline),
+                highest: plot::SetDivergence::of(r.highest.as_ref()?),
             })
         })
         .collect();
