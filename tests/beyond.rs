@@ -188,7 +188,56 @@ fn teacher_sweeps_train_once_per_run_and_read_across_teachers() {
             table.lines().any(|l| l.starts_with("nao2~ideal,")),
             "{table}"
         );
+        let budgets = dir.join(format!("{spec}-budgets.csv"));
+        if spec == "fig-budget" {
+            budgets_match_the_records(&budgets, &dir);
+        } else {
+            assert!(!budgets.exists(), "no teacher of {spec} has a budget");
+        }
     }
+}
+
+/// Every row of `<spec>-budgets.csv` against the run files it reads: how many agents' summed
+/// corrections (`corrections-B`) or consultations (`consultations-B`) reach B, and at which
+/// epoch on average.
+fn budgets_match_the_records(csv_path: &Path, dir: &Path) {
+    let mut reader = csv::Reader::from_path(csv_path).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    // 8 budgeted teachers x L 0.5 and 0.99 (L = 0 asks no teacher).
+    assert_eq!(rows.len(), 8 * 2);
+    for row in &rows {
+        let (teacher, l) = (&row[1], &row[2]);
+        let (what, budget) = teacher.split_once('-').unwrap();
+        let field = match what {
+            "corrections" => "mistakes",
+            "consultations" => "consultations",
+            other => panic!("{other}"),
+        };
+        let budget: u64 = budget.parse().unwrap();
+        let runs = dir.join(format!("nao2~{teacher}")).join(format!("L{l}"));
+        let mut spent = Vec::new();
+        for file in std::fs::read_dir(&runs).unwrap() {
+            let record: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(file.unwrap().path()).unwrap())
+                    .unwrap();
+            let mut sum = 0;
+            let at = record["epochs"].as_array().unwrap().iter().position(|e| {
+                sum += e[field].as_u64().unwrap();
+                sum >= budget
+            });
+            spent.extend(at.map(|i| i as f64 + 1.0));
+        }
+        assert_eq!(&row[3], "3", "{row:?}");
+        assert_eq!(row[4].parse::<usize>().unwrap(), spent.len(), "{row:?}");
+        let mean = (!spent.is_empty()).then(|| spent.iter().sum::<f64>() / spent.len() as f64);
+        assert_eq!(row[5].parse::<f64>().ok(), mean, "{row:?}");
+    }
+    // 100 corrections at L = 0.99 are gone within the first epoch.
+    assert!(
+        rows.iter()
+            .any(|r| &r[1] == "corrections-100" && &r[2] == "0.99" && &r[4] == "3" && &r[5] == "1"),
+        "{rows:?}"
+    );
 }
 
 /// `fig-capacity`: runs that measure their networks keep the measures per epoch in their

@@ -8,7 +8,8 @@
 //! [`paper`] holds the paper's published Tables 1–3 as data and compares every effect table with
 //! Table 3 cell by cell; [`episode_bounds`] and [`search_space`] render Tables 1 and 2 (the
 //! kinds that train nothing); [`sets`] and [`conclusions`] read a grid across hyperparameter sets;
-//! [`teachers`] reads an effect table across a sweep of teachers; [`capacity`] the networks'
+//! [`teachers`] reads an effect table across a sweep of teachers and [`budgets`] when its
+//! budgeted teachers fell silent; [`capacity`] the networks'
 //! capacity of runs that measured it against their late divergence; [`plot`] draws the figures with plotters' SVG backend, which needs no system fonts;
 //! [`output::Writer`] writes every file of a spec in the formats it asks for, and
 //! [`table_order`] is the one rule for the order of a table's rows and columns.
@@ -17,6 +18,7 @@
 //! gives byte-identical outputs (no clock, no thread count, no map iteration order in them).
 
 pub mod analysis;
+pub mod budgets;
 pub mod capacity;
 pub mod conclusions;
 pub mod episode_bounds;

@@ -34,6 +34,8 @@ pub struct EffectAnalysis {
     pub sets: Option<SetsAnalysis>,
     /// Across the spec's `[[teachers]]`, if it sweeps teachers.
     pub teachers: Option<TeacherSweep>,
+    /// When each budgeted teacher fell silent, if the spec has one.
+    pub budgets: Option<Vec<crate::budgets::Spending>>,
     /// Every agent's network capacity at its best and last epoch, if its runs measured it
     /// (`capacity = true`).
     pub capacity: Option<Vec<crate::capacity::AgentCapacity>>,
@@ -100,6 +102,7 @@ pub fn compute(spec: &Spec, runs: &[ConditionRuns]) -> Result<EffectAnalysis, An
         )?)
     };
     let teachers = crate::teachers::sweep(spec, &table);
+    let budgets = crate::budgets::spending(spec, runs);
     let records: Vec<(String, String, &feedfreq_bench_harness::store::RunRecord)> = runs
         .iter()
         .flat_map(|cr| {
@@ -114,6 +117,7 @@ pub fn compute(spec: &Spec, runs: &[ConditionRuns]) -> Result<EffectAnalysis, An
     Ok(EffectAnalysis {
         capacity,
         teachers,
+        budgets,
         table,
         robust,
         divergence: late,
@@ -218,6 +222,16 @@ pub fn write(
                 |path| plot::effect_by_teacher(path, &title, &sweep.teachers, &series),
             )?;
         }
+    }
+    if let Some(spending) = &analysis.budgets {
+        out.write(
+            dir.join(format!("{name}-budgets.md")),
+            &crate::budgets::to_markdown(spending),
+        )?;
+        out.write(
+            dir.join(format!("{name}-budgets.csv")),
+            &crate::budgets::to_csv(spending),
+        )?;
     }
     out.comparison = analysis.comparison;
     out.table = Some(analysis.table);

@@ -374,12 +374,12 @@ fn curve_series(curves: &[(String, MeanCurve)]) -> Vec<CurveSeries<'_>> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A run whose epochs executed `steps` actions (cumulative) with `corrected` of each epoch's
-    /// undone.
-    fn record(steps: &[u64], corrected: &[u64]) -> RunRecord {
+    /// undone (and twice as many consultations).
+    pub(crate) fn record(steps: &[u64], corrected: &[u64]) -> RunRecord {
         use feedfreq_cacla::{EpochMetrics, Evaluation};
         let epochs = steps
             .iter()
