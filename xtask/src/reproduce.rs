@@ -215,6 +215,21 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let run_spec =
         |p: &Path, args: &ReproduceArgs, results: &Path| run_spec(p, args, results, &archive);
     match args.target.as_str() {
+        "all" if args.status => {
+            let names = all_order(available_specs());
+            let mut to_train = 0;
+            for name in &names {
+                eprintln!("=== {name}");
+                let spec = Spec::load(&spec_path(name)?, scale_of(args), &paths::root())?;
+                to_train += status(&spec, args, &results, &archive)?;
+            }
+            println!(
+                "all ({} scale): {} targets, {to_train} runs to train",
+                scale_of(args).name(),
+                names.len()
+            );
+            Ok(())
+        }
         "all" => {
             // One failing target (say, a run whose update explodes) does not stop the others:
             // their runs and outputs are what a long `all` is for. The failures are listed at
@@ -246,14 +261,10 @@ fn run_spec(
     results: &Path,
     archive: &Arc<Archive>,
 ) -> Result<()> {
-    let scale = if args.scale == "quick" {
-        Scale::Quick
-    } else {
-        Scale::Paper
-    };
+    let scale = scale_of(args);
     let spec = Spec::load(path, scale, &paths::root())?;
     if args.status {
-        return status(&spec, args, results, archive);
+        return status(&spec, args, results, archive).map(|_| ());
     }
     if args.partial {
         return partial(&spec, results);
@@ -434,10 +445,25 @@ fn partial(spec: &Spec, results: &Path) -> Result<()> {
 }
 
 /// `--status`: what the grid would do, read off the results folder without touching it.
-fn status(spec: &Spec, args: &ReproduceArgs, results: &Path, archive: &Arc<Archive>) -> Result<()> {
+/// The scale `--scale` names.
+fn scale_of(args: &ReproduceArgs) -> Scale {
+    if args.scale == "quick" {
+        Scale::Quick
+    } else {
+        Scale::Paper
+    }
+}
+
+/// `--status`: prints what the spec's grid would take and train; returns the runs to train.
+fn status(
+    spec: &Spec,
+    args: &ReproduceArgs,
+    results: &Path,
+    archive: &Arc<Archive>,
+) -> Result<usize> {
     if !spec.kind.trains() {
         println!("{}: trains nothing (writes its table when run)", spec.name);
-        return Ok(());
+        return Ok(0);
     }
     let (store, other) = Store::peek(results, spec)?;
     let store = store.with_archive(Arc::clone(archive));
@@ -480,7 +506,7 @@ fn status(spec: &Spec, args: &ReproduceArgs, results: &Path, archive: &Arc<Archi
             g.condition, g.schedule, g.finished, g.shared, g.archived, g.to_train
         );
     }
-    Ok(())
+    Ok(sum(|g| g.to_train))
 }
 
 /// `--no-train`: fails unless every selected run is finished, shared or archived.
