@@ -704,20 +704,64 @@ mod tests {
         let svg = std::fs::read_to_string(&path).unwrap();
         std::fs::remove_file(&path).unwrap();
         for label in ["50 %", "10 %", "best"] {
-            let at = svg
-                .find(&format!(">\n{label}\n</text>"))
-                .unwrap_or_else(|| panic!("{label} missing"));
-            let tag = &svg[svg[..at].rfind("<text").unwrap()..at];
-            let x: f64 = tag
-                .split("x=\"")
-                .nth(1)
-                .unwrap()
-                .split('"')
-                .next()
-                .unwrap()
-                .parse()
-                .unwrap();
+            let x = text_x(&svg, label);
             assert!(x > 900.0, "{label} at x = {x}, inside the plot");
+        }
+    }
+
+    /// The x coordinate of the SVG text element that reads `label`.
+    fn text_x(svg: &str, label: &str) -> f64 {
+        let at = svg
+            .find(&format!(">\n{label}\n</text>"))
+            .unwrap_or_else(|| panic!("{label} missing"));
+        let tag = &svg[svg[..at].rfind("<text").unwrap()..at];
+        tag.split("x=\"")
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    }
+
+    #[test]
+    fn teacher_labels_have_room_and_the_legend_sits_beside_the_plot() {
+        // A budget sweep: nine labels of up to 20 characters.
+        let teachers: Vec<String> =
+            ["ideal".to_owned()]
+                .into_iter()
+                .chain(["corrections", "consultations"].iter().flat_map(|kind| {
+                    ["100", "1000", "10000", "100000"].map(|b| format!("{kind}-{b}"))
+                }))
+                .collect();
+        let series: Vec<TeacherSeries> = ["0.5", "0.99"]
+            .map(|label| TeacherSeries {
+                label: label.into(),
+                points: (0..teachers.len())
+                    .map(|i| Some((i as f64 - 4.0, i % 2 == 0)))
+                    .collect(),
+            })
+            .into();
+        let path =
+            std::env::temp_dir().join(format!("feedfreq-teachers-{}.svg", std::process::id()));
+        effect_by_teacher(&path, "test", &teachers, &series).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        // Neighbouring labels are centred at least 6.5 pixels per character of the longer
+        // one apart (about what a 12-pixel sans-serif character takes, plus a gap).
+        let xs: Vec<f64> = teachers.iter().map(|t| text_x(&svg, t)).collect();
+        for (w, pair) in xs.windows(2).zip(teachers.windows(2)) {
+            let room = 6.5 * pair[0].len().max(pair[1].len()) as f64;
+            assert!(w[1] - w[0] >= room, "{pair:?} at {w:?}");
+        }
+        let right = xs.last().unwrap() + 6.5 * teachers.last().unwrap().len() as f64 / 2.0;
+        for label in ["L = 0.5", "L = 0.99"] {
+            let x = text_x(&svg, label);
+            assert!(
+                x > right,
+                "{label} at x = {x}, inside the plot (labels end at {right})"
+            );
         }
     }
 
@@ -1005,15 +1049,24 @@ pub fn effect_by_teacher(
     series: &[TeacherSeries],
 ) -> PlotResult {
     let e = err(path);
-    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(&e)?;
     let n = teachers.len();
+    // Each teacher's label gets its own width: a budget sweep's nine labels of up to 20
+    // characters ran into each other at 900 pixels.
+    let longest = teachers
+        .iter()
+        .map(|t| t.chars().count())
+        .max()
+        .unwrap_or(0);
+    let width = 900.max(100 + n as u32 * (6 * longest as u32 + 20));
+    let root = SVGBackend::new(path, (width + LEGEND_COLUMN, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let (plot_area, legend_area) = root.split_horizontally(width);
     let values = series
         .iter()
         .flat_map(|s| s.points.iter().flatten().map(|p| p.0));
     let (low, high) = values.fold((0.0f64, 0.0f64), |(l, h), v| (l.min(v), h.max(v)));
     let pad = ((high - low) * 0.08).max(0.5);
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(&plot_area)
         .caption(title, ("sans-serif", 22))
         .margin(15)
         .x_label_area_size(45)
@@ -1034,6 +1087,7 @@ pub fn effect_by_teacher(
             BLACK.stroke_width(1),
         ))
         .map_err(&e)?;
+    let mut entries = Vec::with_capacity(series.len());
     for (j, s) in series.iter().enumerate() {
         let c = colour(j, series.len());
         let pts: Vec<(f64, f64, bool)> = s
@@ -1047,9 +1101,8 @@ pub fn effect_by_teacher(
                 pts.iter().map(|&(x, y, _)| (x, y)),
                 c.stroke_width(2),
             ))
-            .map_err(&e)?
-            .label(format!("L = {}", s.label))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            .map_err(&e)?;
+        entries.push((format!("L = {}", s.label), c.to_rgba()));
         chart
             .draw_series(pts.iter().map(|&(x, y, sig)| {
                 let style = if sig { c.filled() } else { c.stroke_width(1) };
@@ -1057,6 +1110,6 @@ pub fn effect_by_teacher(
             }))
             .map_err(&e)?;
     }
-    legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(&e)?;
+    legend_column(&legend_area, &entries, 60).map_err(&e)?;
     root.present().map_err(&e)
 }
