@@ -103,6 +103,21 @@ fn legend_column(
     Ok(())
 }
 
+/// Colours of the schedules that are not a fixed L, in the order they appear: none of them on
+/// the blue-to-red colour bar of the fixed L.
+const SCHEDULE_COLOURS: [RGBColor; 5] = [
+    RGBColor(0, 0, 0),
+    RGBColor(0, 150, 60),
+    RGBColor(230, 140, 0),
+    RGBColor(0, 160, 190),
+    RGBColor(200, 0, 200),
+];
+
+/// Whether a curve's label is a fixed L (`0.5`) rather than a named schedule.
+fn is_fixed_l(label: &str) -> bool {
+    label.parse::<f64>().is_ok()
+}
+
 /// Lowest failure rate shown on log axes; a zero failure rate is drawn at the axis bottom.
 const FLOOR: f64 = 1e-3;
 
@@ -165,9 +180,24 @@ pub fn evolution(
         .y_label_formatter(&|y| tick_label(*y))
         .draw()
         .map_err(&e)?;
-    let n = series.len();
-    for (i, s) in series.iter().enumerate() {
-        let c = colour(i, n);
+    // Fixed L take the paper's colour bar (the same colours as in a grid of fixed L only);
+    // named schedules (adaptive, proficiency, ...) stand apart in colours of their own, drawn
+    // thicker, labelled by name.
+    let fixed = series.iter().filter(|s| is_fixed_l(s.label)).count();
+    let (mut next_fixed, mut next_named) = (0, 0);
+    for s in series {
+        let (c, width, label) = if is_fixed_l(s.label) {
+            next_fixed += 1;
+            (
+                colour(next_fixed - 1, fixed).to_rgba(),
+                2,
+                format!("L = {}", s.label),
+            )
+        } else {
+            next_named += 1;
+            let c = SCHEDULE_COLOURS[(next_named - 1) % SCHEDULE_COLOURS.len()];
+            (c.to_rgba(), 3, s.label.to_owned())
+        };
         let points: Vec<(f64, f64)> = s
             .curve
             .steps
@@ -177,10 +207,15 @@ pub fn evolution(
             .map(|(&x, &y)| (x, y.max(y_lo)))
             .collect();
         chart
-            .draw_series(LineSeries::new(points.iter().copied(), c.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                points.iter().copied(),
+                c.stroke_width(width),
+            ))
             .map_err(&e)?
-            .label(format!("L = {}", s.label))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(width))
+            });
         if let Some(best) = points.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1)) {
             chart
                 .draw_series(std::iter::once(Circle::new(best, 6, c.stroke_width(2))))
@@ -763,6 +798,53 @@ mod tests {
                 "{label} at x = {x}, inside the plot (labels end at {right})"
             );
         }
+    }
+
+    #[test]
+    fn named_schedules_stand_apart_from_the_fixed_l() {
+        let curve = |rate: f64| MeanCurve {
+            steps: vec![100.0, 1000.0, 10000.0],
+            mean: vec![0.9, rate, rate / 2.0],
+            sem: vec![0.0; 3],
+        };
+        let (c0, c99, adaptive, proficiency) = (curve(0.5), curve(0.3), curve(0.2), curve(0.1));
+        let series = [
+            CurveSeries {
+                label: "0",
+                curve: &c0,
+            },
+            CurveSeries {
+                label: "0.99",
+                curve: &c99,
+            },
+            CurveSeries {
+                label: "adaptive",
+                curve: &adaptive,
+            },
+            CurveSeries {
+                label: "proficiency",
+                curve: &proficiency,
+            },
+        ];
+        let path =
+            std::env::temp_dir().join(format!("feedfreq-schedules-{}.svg", std::process::id()));
+        evolution(&path, "test", "steps", &series, &[]).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        let stroke = |c: RGBColor, width: u32| {
+            format!(
+                "stroke=\"#{:02X}{:02X}{:02X}\" stroke-width=\"{width}\"",
+                c.0, c.1, c.2
+            )
+        };
+        // The fixed L keep the colour bar's ends, as in a figure of fixed L only.
+        assert!(svg.contains(&stroke(colour(0, 2), 2)), "{svg}");
+        assert!(svg.contains(&stroke(colour(1, 2), 2)), "{svg}");
+        // The schedules: their own colours, thicker, labelled by name.
+        assert!(svg.contains(&stroke(SCHEDULE_COLOURS[0], 3)), "{svg}");
+        assert!(svg.contains(&stroke(SCHEDULE_COLOURS[1], 3)), "{svg}");
+        assert!(svg.contains(">\nadaptive\n</text>") && svg.contains(">\nL = 0.99\n</text>"));
+        assert!(!svg.contains("L = adaptive"));
     }
 
     #[test]
