@@ -218,3 +218,39 @@ fn the_committed_archive_reproduces_bit_for_bit() {
         assert_eq!(sources(&report), (0, 0, 220, 0), "{spec}");
     }
 }
+
+/// The data release is complete: every target of `reproduce all` finds each of its paper-scale
+/// runs in the committed archive, so on a fresh clone the whole study trains nothing. A new
+/// target lands together with its archived runs.
+#[test]
+fn every_paper_scale_target_is_archived() {
+    let scratch = Scratch::new("all-status");
+    let out = run_ok(
+        xtask()
+            .args(["reproduce", "all", "--status", "--results"])
+            .arg(scratch.path()),
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    // Per spec: "... N runs, F finished, S in shared-runs, A in the archive (...), T to train".
+    let specs: Vec<(u64, u64)> = stdout
+        .lines()
+        .filter(|l| l.contains(" in the archive ("))
+        .map(|l| {
+            let number_before = |word: &str| -> u64 {
+                let head = &l[..l.find(word).unwrap()];
+                head.rsplit(' ').next().unwrap().parse().unwrap()
+            };
+            (number_before(" runs,"), number_before(" in the archive"))
+        })
+        .collect();
+    assert!(specs.len() >= 12, "{stdout}");
+    for (line, (runs, archived)) in stdout
+        .lines()
+        .filter(|l| l.contains(" in the archive ("))
+        .zip(&specs)
+    {
+        assert_eq!(runs, archived, "{line}");
+    }
+    let last = stdout.lines().last().unwrap();
+    assert!(last.ends_with(", 0 runs to train"), "{stdout}");
+}
