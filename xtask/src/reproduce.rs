@@ -187,8 +187,11 @@ pub fn spec_path(target: &str) -> Result<PathBuf> {
     Ok(p)
 }
 
-/// `cargo xtask reproduce <spec> --no-train --results <results>` at paper scale with the
-/// committed archive, for commands that regenerate outputs from it (`cargo xtask figures`).
+/// `cargo xtask reproduce <spec> --no-train --fresh --results <results>` at paper scale with
+/// the committed archive, for commands that regenerate outputs from it (`cargo xtask
+/// figures`). `--fresh`: everything in such a folder comes from the archive, so a spec that
+/// changed since the folder was written (a condition added) starts afresh instead of being
+/// refused; the old folder is kept under a new name, as `--fresh` always does.
 pub fn regenerate(spec: &Path, results: &Path) -> Result<()> {
     let args = ReproduceArgs {
         target: spec.display().to_string(),
@@ -196,7 +199,7 @@ pub fn regenerate(spec: &Path, results: &Path) -> Result<()> {
         jobs: 0,
         shard: None,
         conditions: Vec::new(),
-        fresh: false,
+        fresh: true,
         no_reuse: false,
         status: false,
         partial: false,
