@@ -11,34 +11,19 @@ use crate::analysis::ConditionRuns;
 use crate::table_order::first_appearance;
 use feedfreq_bench_harness::spec::Spec;
 use feedfreq_bench_harness::store::RunRecord;
+use feedfreq_teacher::{FeedbackCounts, Imperfection};
 use std::fmt::Write as _;
 
-/// What a budget counts.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Budget {
-    /// At most this many corrections over the run.
-    Corrections(u64),
-    /// At most this many consultations over the run.
-    Consultations(u64),
-}
-
-impl Budget {
-    /// The epoch (counted from 1) whose end first finds the budget used up, or `None` if the
-    /// run never used it up. A teacher with both budgets is silent at the first one spent.
-    pub fn spent_at(budgets: &[Budget], record: &RunRecord) -> Option<u32> {
-        let (mut corrections, mut consultations) = (0u64, 0u64);
-        record.epochs.iter().find_map(|e| {
-            corrections += e.mistakes;
-            consultations += e.consultations;
-            budgets
-                .iter()
-                .any(|b| match *b {
-                    Budget::Corrections(n) => corrections >= n,
-                    Budget::Consultations(n) => consultations >= n,
-                })
-                .then_some(e.epoch)
-        })
-    }
+/// The epoch (counted from 1) whose end first finds `teacher`'s budget spent in `record`
+/// ([`Imperfection::is_spent`], the rule the teacher itself follows), or `None` if the run
+/// never spent it.
+pub fn spent_at(teacher: &Imperfection, record: &RunRecord) -> Option<u32> {
+    let mut used = FeedbackCounts::default();
+    record.epochs.iter().find_map(|e| {
+        used.consultations += e.consultations;
+        used.mistakes += e.mistakes;
+        teacher.is_spent(used).then_some(e.epoch)
+    })
 }
 
 /// One teacher's budget at one L: when each of its agents spent it.
@@ -76,14 +61,7 @@ pub fn spending(spec: &Spec, runs: &[ConditionRuns]) -> Option<Vec<Spending>> {
         let Some((base, teacher)) = &plan.teacher_of else {
             continue;
         };
-        let budgets: Vec<Budget> = [
-            plan.teacher.correction_budget.map(Budget::Corrections),
-            plan.teacher.consultation_budget.map(Budget::Consultations),
-        ]
-        .into_iter()
-        .flatten()
-        .collect();
-        if budgets.is_empty() {
+        if !plan.teacher.has_budget() {
             continue;
         }
         for (key, records) in &cr.groups {
@@ -97,7 +75,7 @@ pub fn spending(spec: &Spec, runs: &[ConditionRuns]) -> Option<Vec<Spending>> {
                 agents: records.len(),
                 spent: records
                     .iter()
-                    .filter_map(|r| Budget::spent_at(&budgets, r))
+                    .filter_map(|r| spent_at(&plan.teacher, r))
                     .collect(),
             });
         }
@@ -177,17 +155,21 @@ mod tests {
     fn a_budget_is_spent_in_the_epoch_its_count_reaches_it() {
         // Corrections 20, 20, 10 (40 after epoch 2), consultations twice as many.
         let record = record(&[100, 200, 300], &[20, 20, 10]);
-        let at = |b: &[Budget]| Budget::spent_at(b, &record);
-        assert_eq!(at(&[Budget::Consultations(80)]), Some(2));
-        assert_eq!(at(&[Budget::Consultations(40)]), Some(1));
-        assert_eq!(at(&[Budget::Consultations(101)]), None);
-        assert_eq!(at(&[Budget::Corrections(50)]), Some(3));
-        assert_eq!(at(&[Budget::Corrections(51)]), None);
+        let at = |corrections: Option<u64>, consultations: Option<u64>| {
+            let teacher = Imperfection {
+                correction_budget: corrections,
+                consultation_budget: consultations,
+                ..Imperfection::default()
+            };
+            spent_at(&teacher, &record)
+        };
+        assert_eq!(at(None, Some(80)), Some(2));
+        assert_eq!(at(None, Some(40)), Some(1));
+        assert_eq!(at(None, Some(101)), None);
+        assert_eq!(at(Some(50), None), Some(3));
+        assert_eq!(at(Some(51), None), None);
         // Both budgets: silent at the first spent.
-        assert_eq!(
-            at(&[Budget::Corrections(50), Budget::Consultations(41)]),
-            Some(2)
-        );
+        assert_eq!(at(Some(50), Some(41)), Some(2));
     }
 
     #[test]

@@ -72,11 +72,7 @@ impl<R: Rng, T: Teacher> Feedback<R, T> {
 
     /// Whether a budget is spent: the teacher is silent from now on.
     fn silent(&self) -> bool {
-        let spent = |budget: Option<u64>, used: u64| budget.is_some_and(|b| used >= b);
-        spent(
-            self.imperfection.consultation_budget,
-            self.total.consultations,
-        ) || spent(self.imperfection.correction_budget, self.total.mistakes)
+        self.imperfection.is_spent(self.total)
     }
 
     /// Sets L for the epoch about to start and resets the per-epoch counts.

@@ -13,6 +13,7 @@
 //! A silent teacher is not consulted: the step's consultation draw is still made (so the
 //! consulted steps of runs that differ only in L stay nested) but nothing is counted.
 
+use crate::FeedbackCounts;
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -33,6 +34,19 @@ impl Imperfection {
     /// The paper's teacher.
     pub fn is_ideal(&self) -> bool {
         *self == Imperfection::default()
+    }
+
+    /// Whether it has a correction or consultation budget.
+    pub fn has_budget(&self) -> bool {
+        self.correction_budget.is_some() || self.consultation_budget.is_some()
+    }
+
+    /// Whether a run that has used `used` over its whole length has spent a budget: the
+    /// teacher is silent from then on (the first budget spent silences it).
+    pub fn is_spent(&self, used: FeedbackCounts) -> bool {
+        let spent = |budget: Option<u64>, n: u64| budget.is_some_and(|b| n >= b);
+        spent(self.consultation_budget, used.consultations)
+            || spent(self.correction_budget, used.mistakes)
     }
 
     /// Why these settings cannot be used, naming the key and what is allowed.
