@@ -165,11 +165,7 @@ fn clean_commit(allow_dirty: bool) -> Result<String> {
 }
 
 fn add(args: &AddArgs) -> Result<()> {
-    let scale = if args.scale == "quick" {
-        Scale::Quick
-    } else {
-        Scale::Paper
-    };
+    let scale = Scale::of_name(&args.scale).map_err(anyhow::Error::msg)?;
     let spec = Spec::load(&reproduce::spec_path(&args.target)?, scale, &paths::root())?;
     if !spec.kind.trains() {
         bail!(

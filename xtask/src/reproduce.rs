@@ -219,16 +219,17 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         |p: &Path, args: &ReproduceArgs, results: &Path| run_spec(p, args, results, &archive);
     match args.target.as_str() {
         "all" if args.status => {
+            let scale = Scale::of_name(&args.scale).map_err(anyhow::Error::msg)?;
             let names = all_order(available_specs());
             let mut to_train = 0;
             for name in &names {
                 eprintln!("=== {name}");
-                let spec = Spec::load(&spec_path(name)?, scale_of(args), &paths::root())?;
+                let spec = Spec::load(&spec_path(name)?, scale, &paths::root())?;
                 to_train += status(&spec, args, &results, &archive)?;
             }
             println!(
                 "all ({} scale): {} targets, {to_train} runs to train",
-                scale_of(args).name(),
+                scale.name(),
                 names.len()
             );
             Ok(())
@@ -264,7 +265,7 @@ fn run_spec(
     results: &Path,
     archive: &Arc<Archive>,
 ) -> Result<()> {
-    let scale = scale_of(args);
+    let scale = Scale::of_name(&args.scale).map_err(anyhow::Error::msg)?;
     let spec = Spec::load(path, scale, &paths::root())?;
     if args.status {
         return status(&spec, args, results, archive).map(|_| ());
@@ -447,17 +448,8 @@ fn partial(spec: &Spec, results: &Path) -> Result<()> {
     Ok(())
 }
 
-/// `--status`: what the grid would do, read off the results folder without touching it.
-/// The scale `--scale` names.
-fn scale_of(args: &ReproduceArgs) -> Scale {
-    if args.scale == "quick" {
-        Scale::Quick
-    } else {
-        Scale::Paper
-    }
-}
-
-/// `--status`: prints what the spec's grid would take and train; returns the runs to train.
+/// `--status`: what the grid would do, read off the results folder without touching it;
+/// returns the runs it would train.
 fn status(
     spec: &Spec,
     args: &ReproduceArgs,

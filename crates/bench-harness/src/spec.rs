@@ -262,6 +262,14 @@ impl Scale {
             Scale::Quick => "quick",
         }
     }
+
+    /// The scale of that name, or an error naming the allowed ones.
+    pub fn of_name(name: &str) -> Result<Scale, String> {
+        [Scale::Paper, Scale::Quick]
+            .into_iter()
+            .find(|s| s.name() == name)
+            .ok_or_else(|| format!("unknown scale `{name}`: allowed are paper, quick"))
+    }
 }
 
 /// One entry of the schedule axis of the grid.
