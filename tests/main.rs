@@ -14,6 +14,7 @@ mod reuse;
 mod robots;
 mod sets;
 mod tables;
+mod tasks;
 mod tidy;
 mod train;
 mod tune;

@@ -43,6 +43,28 @@ impl Kind {
     }
 }
 
+/// How a condition without listed thresholds gets its failure-rate thresholds: computed by
+/// `feedfreq_report::heuristic::thresholds` from its own L = 0 runs (their mean test failure
+/// rate untrained and at the last epoch) when the grid is analysed. The paper states no rule
+/// for its thresholds; this one is fixed for tasks it did not run (the task family,
+/// `experiments/fig-tasks.toml`), before their sweeps are trained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ThresholdRule {
+    /// Five levels from L = 0's untrained rate u to its last f: a quarter of the way, halfway
+    /// (the early threshold), then geometric steps down to f.
+    Halfway,
+}
+
+impl ThresholdRule {
+    /// The name a spec writes.
+    pub fn name(self) -> &'static str {
+        match self {
+            ThresholdRule::Halfway => "halfway",
+        }
+    }
+}
+
 /// A file format a spec may ask for; `outputs` defaults to all of them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -258,6 +280,11 @@ pub struct SpecFile {
     /// default). Analysis only.
     #[serde(default)]
     pub complexity_band: Option<[f64; 2]>,
+    /// `effect-table` and `curves` kinds: how a condition without `[thresholds]` gets its
+    /// failure-rate thresholds, from its own L = 0 runs when analysed ([`ThresholdRule`]).
+    /// Analysis only, but part of the spec hash when set.
+    #[serde(default)]
+    pub threshold_rule: Option<ThresholdRule>,
     /// `complexity` kind: the learning specs (by name) whose effect tables of the same scale,
     /// beside this spec's results, give the figure's marks, the first that has a condition's
     /// rows; by default `table3`, then `fig-<condition>`. Analysis only.
@@ -395,6 +422,9 @@ pub struct Spec {
     pub teacher: Imperfection,
     /// Analysis only, like `outputs`: not part of the hash.
     pub complexity_band: Option<[f64; 2]>,
+    /// How a condition with empty `thresholds` gets them at analysis time (effect-table and
+    /// curves kinds); in the hash only when set.
+    pub threshold_rule: Option<ThresholdRule>,
     /// `complexity` kind: where the marks come from (empty: `table3`, then `fig-<condition>`).
     /// Analysis only, like `outputs`: not part of the hash.
     pub marks: Vec<String>,
@@ -436,6 +466,9 @@ pub struct SpecIdentity<'a> {
     /// Only when true, so that earlier specs keep their hashes.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     capacity: bool,
+    /// Only when set, likewise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    threshold_rule: Option<ThresholdRule>,
 }
 
 impl<'a> SpecIdentity<'a> {
@@ -470,6 +503,7 @@ impl<'a> SpecIdentity<'a> {
                 .map(|c| (c.name.as_str(), c.teacher))
                 .collect(),
             capacity: spec.capacity,
+            threshold_rule: spec.threshold_rule,
         }
     }
 }
@@ -673,6 +707,13 @@ impl SpecFile {
                 self.kind
             )));
         }
+        if self.threshold_rule.is_some() && !matches!(self.kind, Kind::EffectTable | Kind::Curves) {
+            return Err(err(format!(
+                "threshold_rule: allowed only for kind = \"effect-table\" or \"curves\" (this \
+                 spec's kind is {:?})",
+                self.kind
+            )));
+        }
         for key in self.thresholds.keys() {
             if !self.conditions.contains(key) {
                 return Err(err(format!(
@@ -684,9 +725,14 @@ impl SpecFile {
         let mut thresholds = BTreeMap::new();
         for c in &conditions {
             let t = self.thresholds.get(c).cloned().unwrap_or_default();
-            if matches!(self.kind, Kind::EffectTable | Kind::Curves) && t.is_empty() {
+            if matches!(self.kind, Kind::EffectTable | Kind::Curves)
+                && t.is_empty()
+                && self.threshold_rule.is_none()
+            {
                 return Err(err(format!(
-                    "thresholds.{c} is missing: failure-rate thresholds in percent, e.g. [50, 25, 10]"
+                    "thresholds.{c} is missing: failure-rate thresholds in percent, e.g. [50, 25, 10], \
+                     or threshold_rule = \"{}\" to derive them from its L = 0 runs",
+                    ThresholdRule::Halfway.name()
                 )));
             }
             if let Some(bad) = t.iter().find(|v| !(**v > 0.0 && **v <= 100.0)) {
@@ -845,6 +891,7 @@ impl SpecFile {
             teacher: self.checked_teacher(file)?,
             complexity_band: self.checked_band(file)?,
             marks: self.checked_marks(file)?,
+            threshold_rule: self.threshold_rule,
             capacity: self.capacity,
             runs,
         })
@@ -1111,6 +1158,32 @@ mod tests {
 
     fn load(text: &str, scale: Scale) -> Result<Spec, SpecError> {
         Spec::from_toml(text, "t.toml", scale, &root())
+    }
+
+    #[test]
+    fn a_threshold_rule_stands_in_for_missing_thresholds_and_enters_the_hash() {
+        let without = GOOD.replace("[thresholds]\n        nao2 = [10, 5]\n", "");
+        let e = load(&without, Scale::Paper).unwrap_err().to_string();
+        assert!(e.contains("threshold_rule = \"halfway\""), "{e}");
+        let ruled = without.replace("epochs = 3\n", "epochs = 3\nthreshold_rule = \"halfway\"\n");
+        let spec = load(&ruled, Scale::Paper).unwrap();
+        assert_eq!(spec.threshold_rule, Some(ThresholdRule::Halfway));
+        assert!(spec.condition("nao2").unwrap().thresholds.is_empty());
+        // Listed thresholds still win for their condition, and the rule changes the hash.
+        let both = GOOD.replace("epochs = 3\n", "epochs = 3\nthreshold_rule = \"halfway\"\n");
+        let both = load(&both, Scale::Paper).unwrap();
+        assert_eq!(both.condition("nao2").unwrap().thresholds, [0.1, 0.05]);
+        assert_ne!(both.hash(), load(GOOD, Scale::Paper).unwrap().hash());
+        let e = load(
+            &without.replace("epochs = 3\n", "epochs = 3\nthreshold_rule = \"third\"\n"),
+            Scale::Paper,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("t.toml") && e.contains("halfway"), "{e}");
+        let schedules = ruled.replace("effect-table", "complexity");
+        let e = load(&schedules, Scale::Paper).unwrap_err().to_string();
+        assert!(e.contains("threshold_rule: allowed only for kind"), "{e}");
     }
 
     #[test]

@@ -26,6 +26,7 @@ pub mod budgets;
 pub mod capacity;
 pub mod conclusions;
 pub mod episode_bounds;
+pub mod heuristic;
 pub mod output;
 pub mod paper;
 pub mod plot;

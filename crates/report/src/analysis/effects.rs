@@ -82,12 +82,13 @@ pub fn compute(spec: &Spec, runs: &[ConditionRuns]) -> Result<EffectAnalysis, An
     for cr in runs {
         let groups = cr.curve_groups(spec.step_axis)?;
         let plan = plan(spec, &cr.condition);
-        table.add_condition(&cr.condition, &groups, 0, &plan.thresholds)?;
+        let thresholds = super::thresholds_of(spec, cr)?;
+        table.add_condition(&cr.condition, &groups, 0, &thresholds)?;
         robust.add_condition(
             &cr.condition,
             &groups,
             0,
-            &plan.thresholds,
+            &thresholds,
             &RobustConfig::default(),
         )?;
         let lates = divergence::divergence(&groups, 0)?;
@@ -113,7 +114,7 @@ pub fn compute(spec: &Spec, runs: &[ConditionRuns]) -> Result<EffectAnalysis, An
         }
         late.push((cr.condition.clone(), lates));
         if spec.kind == Kind::Curves {
-            figures.push(condition_figures(&cr.condition, &plan.thresholds, &groups)?);
+            figures.push(condition_figures(&cr.condition, &thresholds, &groups)?);
         }
         if plan.set.is_some() {
             set_groups.push((cr.condition.clone(), groups));

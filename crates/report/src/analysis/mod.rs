@@ -72,6 +72,14 @@ pub enum AnalysisError {
     /// A run the analysis needs stopped before its first epoch.
     #[error("{0}")]
     Stopped(String),
+    /// The spec's threshold rule could not set a condition's thresholds.
+    #[error("threshold_rule for {condition}: {message}")]
+    Thresholds {
+        /// The plan entry.
+        condition: String,
+        /// Why.
+        message: String,
+    },
     /// A partial analysis is not possible for this spec or these runs (the message says why).
     #[error("a partial analysis {0}")]
     PartialRefused(String),
@@ -123,6 +131,33 @@ impl ConditionRuns {
             })
             .collect()
     }
+}
+
+/// The thresholds (fractions) `cr` is analysed at: its plan's, or, where the plan lists none
+/// and the spec has a `threshold_rule`, the rule's levels from its L = 0 runs (the first
+/// group): their mean test failure rate untrained and at the last epoch, a stopped run
+/// counting as missing every goal there ([`crate::heuristic::thresholds`]).
+pub fn thresholds_of(spec: &Spec, cr: &ConditionRuns) -> Result<Vec<f64>, AnalysisError> {
+    let listed = &plan(spec, &cr.condition).thresholds;
+    if !listed.is_empty() || spec.threshold_rule.is_none() {
+        return Ok(listed.clone());
+    }
+    let Some((_, base)) = cr.groups.first().filter(|(_, b)| !b.is_empty()) else {
+        return Err(AnalysisError::Thresholds {
+            condition: cr.condition.clone(),
+            message: "it has no L = 0 runs".into(),
+        });
+    };
+    let mean = |f: &dyn Fn(&RunRecord) -> f64| base.iter().map(f).sum::<f64>() / base.len() as f64;
+    let untrained = mean(&|r| r.initial.failure_rate);
+    let last = mean(&|r| match (&r.stopped, r.epochs.last()) {
+        (None, Some(e)) => e.failure_rate,
+        _ => 1.0,
+    });
+    crate::heuristic::thresholds(untrained, last).map_err(|e| AnalysisError::Thresholds {
+        condition: cr.condition.clone(),
+        message: e.to_string(),
+    })
 }
 
 /// The plan entry of a condition whose runs are analysed.

@@ -348,16 +348,6 @@ fn band_rows(
                 .collect()
         })
         .unwrap_or_default();
-    let middle = (band[0] + band[1]) / 2.0;
-    let distance = |r: f64| {
-        if r < band[0] {
-            band[0] - r + 1.0
-        } else if r > band[1] {
-            r - band[1] + 1.0
-        } else {
-            (r - middle).abs()
-        }
-    };
     let mut rows = Vec::new();
     for cr in runs {
         let condition = &cr.condition;
@@ -387,11 +377,11 @@ fn band_rows(
                     && key.fixed() != Some(AskLikelihood::ZERO)
                     && fixed.iter().any(|(k, _)| *k == key)
             })
-            .min_by(|a, b| distance(a.2).total_cmp(&distance(b.2)))
-            .map(|(_, key, relative)| {
-                let area = fixed.iter().find(|(k, _)| *k == key).map(|f| f.1);
-                (key.fixed().expect("a fixed L"), *relative, area.map(rank))
-            });
+            .map(|(_, key, relative)| (key, *relative));
+        let chosen = crate::heuristic::pick(band, chosen).map(|(key, relative)| {
+            let area = fixed.iter().find(|(k, _)| *k == key).map(|f| f.1);
+            (key.fixed().expect("a fixed L"), relative, area.map(rank))
+        });
         let others = of_condition
             .iter()
             .filter(|a| !fixed.iter().any(|(k, _)| **k == a.schedule))
