@@ -115,7 +115,7 @@ pub fn run(args: &DocsArgs) -> Result<()> {
 
 /// Analyses the spec at `path` at paper scale in `results`, every run taken from the archive;
 /// fails, naming what is missing, before analysing anything if some run is not there.
-fn from_archive(path: &Path, results: &Path, archive: &Arc<Archive>) -> Result<Outputs> {
+pub(crate) fn from_archive(path: &Path, results: &Path, archive: &Arc<Archive>) -> Result<Outputs> {
     let spec = Spec::load(path, Scale::Paper, &paths::root())?;
     // Everything in this folder comes from the archive: a changed spec starts afresh.
     let store = Store::open(results, &spec, true)?.with_archive(Arc::clone(archive));

@@ -12,6 +12,7 @@ mod figures;
 mod fk;
 mod moves;
 mod paths;
+mod predict;
 mod progress;
 mod reproduce;
 mod table1;
@@ -61,6 +62,9 @@ enum Command {
     Docs(docs::DocsArgs),
     /// What changing one thing moves against Table 3: two grids' comparisons, cell by cell.
     Moves(moves::MovesArgs),
+    /// Write the task family's pre-registered prediction (experiments/tasks/predictions.toml)
+    /// from the archived complexity runs, or check it and its place in git history.
+    Predict(predict::PredictArgs),
     /// Rerun the CI regression spec (tests/regression.toml) and rewrite tests/golden/regression.csv.
     Bless,
 }
@@ -115,6 +119,7 @@ fn main() -> ExitCode {
         Command::Docs(args) => docs::run(&args),
         Command::Tune(args) => tune::run(&args),
         Command::Moves(args) => moves::run(&args),
+        Command::Predict(args) => predict::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
