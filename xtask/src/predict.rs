@@ -1,18 +1,21 @@
-//! `cargo xtask predict`: the pre-registered prediction of the task family
-//! (`experiments/tasks/predictions.toml`), written from the archived complexity runs alone.
+//! `cargo xtask predict`: the pre-registered prediction of the task family, written from the
+//! archived complexity runs alone.
 //!
-//! Per task of the complexity spec (`experiments/tasks/complexity.toml`), the L the paper's
-//! heuristic picks ([`feedfreq_report::heuristic::pick`]) and the threshold it is judged at
-//! (the early level of `threshold_rule = "halfway"`, set from the task's L = 0 sweep runs).
-//! The file is written once and committed before any run of the sweep
-//! (`experiments/tasks/sweep.toml`) is archived; the command refuses to change an existing
-//! file, and `--check` fails unless the file is what the archive gives and, where git history
-//! is there, unless the commit that added it precedes every commit that added a sweep batch.
+//! The family comes in stages, each a folder (`experiments/tasks/`, then
+//! `experiments/tasks/above-4-dof/` for the tasks whose searches take longest) holding
+//! `complexity.toml` (untrained agents under each L), `predictions.toml` (this command's
+//! output) and `sweep.toml` (the L sweep the prediction is judged on). Per task of the
+//! complexity spec: the L the paper's heuristic picks ([`feedfreq_report::heuristic::pick`])
+//! and the threshold it is judged at (the early level of `threshold_rule = "halfway"`, set from
+//! the task's L = 0 sweep runs). The file is written once and committed before any run of the
+//! stage's sweep is archived; the command refuses to change an existing file, and `--check`
+//! fails unless each stage's file is what the archive gives and, where git history is there,
+//! unless the commit that added it precedes every commit that added a batch of its sweep.
 
 use crate::{docs, paths, reproduce};
 use anyhow::{Context, Result, bail};
 use feedfreq_bench_harness::grid::ScheduleKey;
-use feedfreq_bench_harness::spec::ThresholdRule;
+use feedfreq_bench_harness::spec::{Scale, Spec, ThresholdRule};
 use feedfreq_report::analysis::ComplexityRow;
 use feedfreq_report::heuristic;
 use feedfreq_report::paper::COMPLEXITY_BAND;
@@ -20,22 +23,65 @@ use feedfreq_teacher::AskLikelihood;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// The complexity spec the prediction reads.
-pub const COMPLEXITY_SPEC: &str = "experiments/tasks/complexity.toml";
-/// The prediction file.
-pub const PREDICTIONS: &str = "experiments/tasks/predictions.toml";
-/// The sweep whose archived batches must come after the prediction.
-pub const SWEEP_ARCHIVE: &str = "archive/tasks-sweep";
+/// The first stage's folder; later stages are its subfolders.
+pub const TASKS: &str = "experiments/tasks";
 
 #[derive(clap::Args, Debug)]
 pub struct PredictArgs {
-    /// Compare with the committed file (and its place in git history) instead of writing.
+    /// The stage folder (holding complexity.toml and sweep.toml; default: experiments/tasks;
+    /// relative to the current directory).
+    #[arg(long)]
+    stage: Option<PathBuf>,
+    /// Compare each stage's predictions.toml (or --stage's) with what the archive gives and
+    /// check its place in git history, instead of writing.
     #[arg(long)]
     check: bool,
-    /// Results folder the complexity spec is analysed into (default: `results/predict`; its
+    /// Results folder the complexity specs are analysed into (default: `results/predict`; its
     /// runs come from the archive only).
     #[arg(long)]
     results: Option<PathBuf>,
+}
+
+/// One stage's files, relative to the project root.
+struct Stage {
+    complexity: String,
+    predictions: String,
+    sweep: String,
+}
+
+impl Stage {
+    fn of(dir: &Path) -> Result<Stage> {
+        let root = paths::root();
+        let rel = dir.strip_prefix(&root).unwrap_or(dir).display().to_string();
+        let stage = Stage {
+            complexity: format!("{rel}/complexity.toml"),
+            predictions: format!("{rel}/predictions.toml"),
+            sweep: format!("{rel}/sweep.toml"),
+        };
+        for f in [&stage.complexity, &stage.sweep] {
+            if !root.join(f).is_file() {
+                bail!(
+                    "stage {rel}: {f} does not exist (a stage holds complexity.toml and sweep.toml)"
+                );
+            }
+        }
+        Ok(stage)
+    }
+
+    /// The stages of the project: experiments/tasks and each subfolder with a complexity spec.
+    fn all() -> Result<Vec<Stage>> {
+        let dir = paths::root().join(TASKS);
+        let mut dirs = vec![dir.clone()];
+        let mut subs: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .with_context(|| dir.display().to_string())?
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.join("complexity.toml").is_file())
+            .collect();
+        subs.sort();
+        dirs.extend(subs);
+        dirs.iter().map(|d| Stage::of(d)).collect()
+    }
 }
 
 /// One task's prediction.
@@ -85,16 +131,22 @@ pub fn predictions(rows: &[ComplexityRow]) -> Result<Vec<Prediction>> {
 }
 
 /// The prediction file's text.
-pub fn render(predictions: &[Prediction], spec_hash: &str) -> String {
+pub fn render(
+    predictions: &[Prediction],
+    complexity: &str,
+    spec_hash: &str,
+    sweep: &str,
+    archive: &str,
+) -> String {
     let [lo, hi] = COMPLEXITY_BAND;
     let mut s = String::new();
     let _ = writeln!(
         s,
         "# Pre-registered prediction of the task family (issue #41), written by `cargo xtask predict`\n\
-         # from the archived runs of {COMPLEXITY_SPEC} (paper scale) alone, and committed before\n\
-         # any run of experiments/tasks/sweep.toml is archived. Never edited: `cargo xtask predict\n\
-         # --check` (tests/tasks.rs) fails unless this file is what those runs give and its commit\n\
-         # precedes every batch of {SWEEP_ARCHIVE}.\n\
+         # from the archived runs of {complexity} (paper scale) alone, and committed before\n\
+         # any run of {sweep} is archived. Never edited: `cargo xtask predict --check`\n\
+         # fails unless this file is what those runs give and its commit precedes every batch\n\
+         # of {archive}.\n\
          #\n\
          # Heuristic (the paper's Discussion): per task, the L other than 0 whose relative task\n\
          # complexity lies in [{lo}, {hi}] nearest its middle; none inside: the L nearest the\n\
@@ -110,8 +162,9 @@ pub fn render(predictions: &[Prediction], spec_hash: &str) -> String {
          # number of hits against the baseline's Poisson-binomial distribution, exact one-sided\n\
          # p = P(X >= hits)."
     );
-    let _ = writeln!(s, "complexity_spec = \"{COMPLEXITY_SPEC}\"");
+    let _ = writeln!(s, "complexity_spec = \"{complexity}\"");
     let _ = writeln!(s, "complexity_spec_hash = \"{spec_hash}\"");
+    let _ = writeln!(s, "sweep_spec = \"{sweep}\"");
     let _ = writeln!(s, "band = [{lo}, {hi}]");
     let _ = writeln!(s, "threshold_rule = \"{}\"", ThresholdRule::Halfway.name());
     let _ = writeln!(s, "threshold_level = {}", heuristic::EARLY + 1);
@@ -135,57 +188,68 @@ pub fn render(predictions: &[Prediction], spec_hash: &str) -> String {
 pub fn run(args: &PredictArgs) -> Result<()> {
     let results = paths::or_root(args.results.as_deref(), "results/predict");
     let archive = reproduce::open_archive(&paths::root().join("archive"))?;
-    let spec_path = paths::root().join(COMPLEXITY_SPEC);
-    let spec = feedfreq_bench_harness::spec::Spec::load(
-        &spec_path,
-        feedfreq_bench_harness::spec::Scale::Paper,
-        &paths::root(),
-    )?;
-    let outputs =
-        docs::from_archive(&spec_path, &results, &archive).context("the complexity runs")?;
-    let table = outputs
-        .complexity
-        .as_ref()
-        .context("the complexity spec gave no complexity table")?;
-    let text = render(&predictions(&table.rows)?, &spec.hash());
-    let file = paths::root().join(PREDICTIONS);
-    let now = std::fs::read_to_string(&file).ok();
-    if args.check {
+    let stages = match &args.stage {
+        Some(dir) => vec![Stage::of(&paths::resolve(dir))?],
+        None if args.check => Stage::all()?,
+        None => vec![Stage::of(&paths::root().join(TASKS))?],
+    };
+    for stage in &stages {
+        let root = paths::root();
+        let complexity = Spec::load(&root.join(&stage.complexity), Scale::Paper, &root)?;
+        let sweep = Spec::load(&root.join(&stage.sweep), Scale::Paper, &root)?;
+        let archived = format!("archive/{}", sweep.name);
+        let outputs = docs::from_archive(&root.join(&stage.complexity), &results, &archive)
+            .with_context(|| format!("the complexity runs of {}", stage.complexity))?;
+        let table = outputs
+            .complexity
+            .as_ref()
+            .context("the complexity spec gave no complexity table")?;
+        let text = render(
+            &predictions(&table.rows)?,
+            &stage.complexity,
+            &complexity.hash(),
+            &stage.sweep,
+            &archived,
+        );
+        let file = root.join(&stage.predictions);
+        let now = std::fs::read_to_string(&file).ok();
+        if args.check {
+            match now {
+                None => bail!(
+                    "{} does not exist; `cargo xtask predict` writes it",
+                    file.display()
+                ),
+                Some(now) if now != text => bail!(
+                    "{} is not what the archived complexity runs give; a prediction is never \
+                     edited after its commit: restore it from git",
+                    file.display()
+                ),
+                Some(_) => {}
+            }
+            check_history(&root, &stage.predictions, &archived)?;
+            eprintln!("{} is the archive's prediction", file.display());
+            continue;
+        }
         match now {
-            None => bail!(
-                "{} does not exist; `cargo xtask predict` writes it",
+            Some(now) if now == text => eprintln!("{} unchanged", file.display()),
+            Some(_) => bail!(
+                "{} exists and differs from what the archive gives now: a prediction is never \
+                 edited after its commit, so it is not rewritten (`--check` says more)",
                 file.display()
             ),
-            Some(now) if now != text => bail!(
-                "{} is not what the archived complexity runs give; a prediction is never \
-                 edited after its commit: restore it from git",
-                file.display()
-            ),
-            Some(_) => {}
+            None => {
+                feedfreq_bench_harness::store::write_atomic(&file, text.as_bytes())?;
+                eprintln!("wrote {}", file.display());
+            }
         }
-        check_history(&paths::root())?;
-        eprintln!("{} is the archive's prediction", file.display());
-        return Ok(());
+        print!("{text}");
     }
-    match now {
-        Some(now) if now == text => eprintln!("{} unchanged", file.display()),
-        Some(_) => bail!(
-            "{} exists and differs from what the archive gives now: a prediction is never \
-             edited after its commit, so it is not rewritten (`--check` says more)",
-            file.display()
-        ),
-        None => {
-            feedfreq_bench_harness::store::write_atomic(&file, text.as_bytes())?;
-            eprintln!("wrote {}", file.display());
-        }
-    }
-    print!("{text}");
     Ok(())
 }
 
 /// Where git history is there: the commit that first added the prediction file is an ancestor
 /// of every commit that added a file under the sweep's archive folder.
-fn check_history(root: &Path) -> Result<()> {
+fn check_history(root: &Path, predictions: &str, archived: &str) -> Result<()> {
     let git = |args: &[&str]| -> Option<String> {
         let out = std::process::Command::new("git")
             .current_dir(root)
@@ -202,16 +266,16 @@ fn check_history(root: &Path) -> Result<()> {
         "--diff-filter=A",
         "--reverse",
         "--",
-        PREDICTIONS,
+        predictions,
     ]) else {
         eprintln!("no git history here: the prediction's place in it is not checked");
         return Ok(());
     };
     let Some(prediction) = added.lines().next().map(str::to_owned) else {
-        bail!("{PREDICTIONS} is not committed: commit it before archiving any sweep run");
+        bail!("{predictions} is not committed: commit it before archiving any sweep run");
     };
     let batches =
-        git(&["log", "--format=%H", "--diff-filter=A", "--", SWEEP_ARCHIVE]).unwrap_or_default();
+        git(&["log", "--format=%H", "--diff-filter=A", "--", archived]).unwrap_or_default();
     for commit in batches.lines() {
         let ok = std::process::Command::new("git")
             .current_dir(root)
@@ -220,8 +284,8 @@ fn check_history(root: &Path) -> Result<()> {
             .is_ok_and(|s| s.success());
         if !ok || commit == prediction {
             bail!(
-                "commit {commit} added sweep runs under {SWEEP_ARCHIVE} but does not come after \
-                 {prediction}, the commit that added {PREDICTIONS}"
+                "commit {commit} added sweep runs under {archived} but does not come after \
+                 {prediction}, the commit that added {predictions}"
             );
         }
     }
@@ -264,7 +328,7 @@ mod tests {
         // Nothing in the band: 0.98 is nearest it; L = 0 (1.0) is never picked.
         assert_eq!(p[1].ask_likelihood.to_string(), "0.2");
         assert_eq!(p[1].complexities.len(), 3);
-        let text = render(&p, "abc");
+        let text = render(&p, "c.toml", "abc", "s.toml", "archive/s");
         assert!(
             text.contains("task = \"a\"\nask_likelihood = 0.3\nrelative_complexity = 0.84\n"),
             "{text}"
