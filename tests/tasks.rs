@@ -1,4 +1,4 @@
-//! The task family's rules end to end (issue #41): the threshold rule applied to the paper's
+//! The task family's rules end to end: the threshold rule applied to the paper's
 //! own conditions (its calibration, stated in `feedfreq_report::heuristic`), from the archive.
 
 use crate::common::{Scratch, reproduce};
@@ -43,4 +43,88 @@ fn the_threshold_rule_on_the_paper_conditions_gives_the_documented_levels() {
         assert_eq!(levels(c).len(), 5, "{c}: {:?}", levels(c));
     }
     assert_eq!(levels("kuka7"), ["75", "50", "22", "9.7", "4.3"]);
+}
+
+/// A `tasks` spec over the paper's five conditions, from the archive: per task the best early
+/// L at the paper's early thresholds, the heuristic's L picked after the fact from
+/// fig-complexity, and whether it lands among the L not significantly worse than the best.
+#[test]
+fn the_tasks_analysis_reads_the_paper_conditions_from_the_archive() {
+    let scratch = Scratch::new("tasks-paper");
+    let spec = scratch.path().join("paper-tasks.toml");
+    std::fs::write(
+        &spec,
+        "name = \"paper-tasks\"\nkind = \"tasks\"\ndescription = \"the paper's five\"\n\
+         conditions = [\"nao2\", \"nao4\", \"kuka2\", \"kuka4\", \"kuka7\"]\n\
+         [tasks]\nlearning = [\"table3\"]\ncomplexity = [\"fig-complexity\"]\n\
+         [tasks.early_thresholds]\nnao2 = 5\nnao4 = 25\nkuka2 = 40\nkuka4 = 50\nkuka7 = 50\n",
+    )
+    .unwrap();
+    let results = scratch.path().join("results");
+    reproduce(&spec, &results, &["--no-train"]);
+    let csv = std::fs::read_to_string(results.join("paper-tasks/paper/paper-tasks.csv")).unwrap();
+    let mut rows = csv::Reader::from_reader(csv.as_bytes());
+    let header = rows.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = rows.records().map(Result::unwrap).collect();
+    let got: Vec<(&str, &str, &str, &str, &str)> = rows
+        .iter()
+        .map(|r| {
+            (
+                &r[col("task")],
+                &r[col("best_l")],
+                &r[col("best_in_band")],
+                &r[col("heuristic_l")],
+                &r[col("hit")],
+            )
+        })
+        .collect();
+    assert_eq!(
+        got,
+        [
+            ("nao2", "0.4", "true", "0.3", "true"),
+            ("nao4", "0.9", "false", "0.6", "true"),
+            ("kuka2", "0.7", "false", "0.2", "false"),
+            ("kuka4", "0.7", "false", "0.4", "false"),
+            ("kuka7", "0.5", "true", "0.6", "true"),
+        ],
+        "{csv}"
+    );
+    // Nothing pre-registered among the paper's five.
+    assert!(rows.iter().all(|r| &r[col("pre_registered")] == "false"));
+    for svg in ["paper-tasks-complexity.svg", "paper-tasks-prediction.svg"] {
+        assert!(
+            results.join("paper-tasks/paper").join(svg).is_file(),
+            "{svg}"
+        );
+    }
+}
+
+/// A tasks spec that leaves a paper condition's early threshold out is refused, naming the
+/// key and the allowed values.
+#[test]
+fn a_tasks_spec_without_an_early_threshold_for_listed_thresholds_is_refused() {
+    let scratch = Scratch::new("tasks-bad");
+    let spec = scratch.path().join("bad-tasks.toml");
+    std::fs::write(
+        &spec,
+        "name = \"bad-tasks\"\nkind = \"tasks\"\ndescription = \"x\"\nconditions = [\"nao2\"]\n\
+         [tasks]\nlearning = [\"table3\"]\ncomplexity = [\"fig-complexity\"]\n",
+    )
+    .unwrap();
+    let out = crate::common::xtask()
+        .args(["reproduce"])
+        .arg(&spec)
+        .arg("--no-train")
+        .arg("--results")
+        .arg(scratch.path().join("results"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("tasks.early_thresholds.nao2 must say which is the early one")
+            && err.contains("[10.0, 5.0, 2.0, 0.3]"),
+        "{err}"
+    );
 }

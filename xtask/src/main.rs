@@ -17,6 +17,7 @@ mod progress;
 mod reproduce;
 mod table1;
 mod table2;
+mod tasks;
 mod train;
 mod tune;
 

@@ -142,8 +142,8 @@ pub fn render(
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "# Pre-registered prediction of the task family (issue #41), written by `cargo xtask predict`\n\
-         # from the archived runs of {complexity} (paper scale) alone, and committed before\n\
+        "# Pre-registered prediction of the task family, written by `cargo xtask predict` from the\n\
+         # archived runs of {complexity} (paper scale) alone, and committed before\n\
          # any run of {sweep} is archived. Never edited: `cargo xtask predict --check`\n\
          # fails unless this file is what those runs give and its commit precedes every batch\n\
          # of {archive}.\n\

@@ -301,7 +301,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     }
 }
 
-fn run_spec(
+pub(crate) fn run_spec(
     path: &Path,
     args: &ReproduceArgs,
     results: &Path,
@@ -311,6 +311,9 @@ fn run_spec(
     let spec = Spec::load(path, scale, &paths::root())?;
     if args.status {
         return status(&spec, args, results, archive).map(|_| ());
+    }
+    if spec.kind == Kind::Tasks {
+        return crate::tasks::run(&spec, args, results, archive);
     }
     if args.partial {
         return partial(&spec, results);
@@ -511,12 +514,15 @@ fn partial(spec: &Spec, results: &Path) -> Result<()> {
 
 /// `--status`: what the grid would do, read off the results folder without touching it;
 /// returns the runs it would train.
-fn status(
+pub(crate) fn status(
     spec: &Spec,
     args: &ReproduceArgs,
     results: &Path,
     archive: &Arc<Archive>,
 ) -> Result<usize> {
+    if spec.kind == Kind::Tasks {
+        return crate::tasks::status(spec, args, results, archive);
+    }
     if !spec.kind.trains() {
         println!("{}: trains nothing (writes its table when run)", spec.name);
         return Ok(0);

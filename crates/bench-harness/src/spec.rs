@@ -34,20 +34,42 @@ pub enum Kind {
     EpisodeBounds,
     /// Table 2: the search space and the hyperparameters each condition runs with.
     SearchSpace,
+    /// Across tasks (`fig-tasks`): the learning and complexity specs its `[tasks]` table names,
+    /// read together; it trains no runs of its own.
+    Tasks,
 }
 
 impl Kind {
     /// Whether the kind trains agents (has a grid of runs).
     pub fn trains(self) -> bool {
-        !matches!(self, Kind::EpisodeBounds | Kind::SearchSpace)
+        !matches!(self, Kind::EpisodeBounds | Kind::SearchSpace | Kind::Tasks)
     }
+}
+
+/// A `tasks` spec's `[tasks]` table: the specs whose runs it reads, by name (`table3`) or path
+/// relative to the project root (`experiments/tasks/sweep.toml`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TasksSection {
+    /// Effect-table specs: each task's L sweep, thresholds and early threshold.
+    pub learning: Vec<String>,
+    /// Complexity specs: each task's relative complexity per L.
+    pub complexity: Vec<String>,
+    /// Prediction files (`cargo xtask predict`): the pre-registered L of the family's tasks.
+    #[serde(default)]
+    pub predictions: Vec<String>,
+    /// The early threshold (percent) of each task whose learning spec lists its thresholds
+    /// (the paper's, Results "Task complexity"); a task under a `threshold_rule` takes the
+    /// rule's early level.
+    #[serde(default)]
+    pub early_thresholds: BTreeMap<String, f64>,
 }
 
 /// How a condition without listed thresholds gets its failure-rate thresholds: computed by
 /// `feedfreq_report::heuristic::thresholds` from its own L = 0 runs (their mean test failure
 /// rate untrained and at the last epoch) when the grid is analysed. The paper states no rule
 /// for its thresholds; this one is fixed for tasks it did not run (the task family,
-/// `experiments/fig-tasks.toml`), before their sweeps are trained.
+/// `experiments/tasks/sweep.toml`), before their sweeps are trained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", deny_unknown_fields)]
 pub enum ThresholdRule {
@@ -285,6 +307,9 @@ pub struct SpecFile {
     /// Analysis only, but part of the spec hash when set.
     #[serde(default)]
     pub threshold_rule: Option<ThresholdRule>,
+    /// `tasks` kind: what it reads ([`TasksSection`]).
+    #[serde(default)]
+    pub tasks: Option<TasksSection>,
     /// `complexity` kind: the learning specs (by name) whose effect tables of the same scale,
     /// beside this spec's results, give the figure's marks, the first that has a condition's
     /// rows; by default `table3`, then `fig-<condition>`. Analysis only.
@@ -422,6 +447,8 @@ pub struct Spec {
     pub teacher: Imperfection,
     /// Analysis only, like `outputs`: not part of the hash.
     pub complexity_band: Option<[f64; 2]>,
+    /// `tasks` kind: what it reads (analysis only).
+    pub tasks: Option<TasksSection>,
     /// How a condition with empty `thresholds` gets them at analysis time (effect-table and
     /// curves kinds); in the hash only when set.
     pub threshold_rule: Option<ThresholdRule>,
@@ -892,9 +919,52 @@ impl SpecFile {
             complexity_band: self.checked_band(file)?,
             marks: self.checked_marks(file)?,
             threshold_rule: self.threshold_rule,
+            tasks: self.checked_tasks(file)?,
             capacity: self.capacity,
             runs,
         })
+    }
+
+    /// `[tasks]`: required by the `tasks` kind and allowed only there; its lists not empty,
+    /// its early thresholds percentages of its conditions.
+    fn checked_tasks(&self, file: &str) -> Result<Option<TasksSection>, SpecError> {
+        let err = |message: String| SpecError {
+            file: file.to_owned(),
+            message,
+        };
+        match (&self.tasks, self.kind) {
+            (None, Kind::Tasks) => Err(err(
+                "kind = \"tasks\" needs a [tasks] table: learning = [specs], complexity = [specs]"
+                    .into(),
+            )),
+            (None, _) => Ok(None),
+            (Some(_), kind) if kind != Kind::Tasks => Err(err(format!(
+                "[tasks]: allowed only for kind = \"tasks\" (this spec's kind is {kind:?})"
+            ))),
+            (Some(t), _) => {
+                for (key, list) in [("learning", &t.learning), ("complexity", &t.complexity)] {
+                    if list.is_empty() {
+                        return Err(err(format!(
+                            "tasks.{key} is empty: allowed is a list of spec names or paths"
+                        )));
+                    }
+                }
+                for (c, &v) in &t.early_thresholds {
+                    if !self.conditions.contains(c) {
+                        return Err(err(format!(
+                            "`{c}` in [tasks.early_thresholds] is not one of conditions = {:?}",
+                            self.conditions
+                        )));
+                    }
+                    if !(v > 0.0 && v <= 100.0) {
+                        return Err(err(format!(
+                            "tasks.early_thresholds.{c} = {v}: allowed is a percentage in (0, 100]"
+                        )));
+                    }
+                }
+                Ok(Some(t.clone()))
+            }
+        }
     }
 
     /// `complexity_band = [low, high]` with 0 < low < high <= 1, for the `schedules` and

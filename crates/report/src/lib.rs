@@ -33,5 +33,6 @@ pub mod plot;
 pub mod search_space;
 pub mod sets;
 pub mod table_order;
+pub mod tasks;
 pub mod teachers;
 pub mod verdict;

@@ -1212,3 +1212,136 @@ pub fn effect_by_teacher(
     legend_column(&legend_area, &entries, 60).map_err(&e)?;
     root.present().map_err(&e)
 }
+
+/// Across tasks (the paper's Figure 10 over every task): per task, the relative task complexity
+/// of its best early L (filled circle: inside the complexity band, open: outside) and of each L
+/// significantly detrimental there (red crosses), over the band (shaded).
+pub fn tasks_complexity(
+    path: &Path,
+    labels: &[String],
+    analysis: &crate::tasks::TasksAnalysis,
+) -> PlotResult {
+    let e = err(path);
+    let root = SVGBackend::new(path, (1000, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let n = labels.len().max(1);
+    let [lo, hi] = crate::paper::COMPLEXITY_BAND;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Relative task complexity of the best early L (circles) and detrimental L (crosses)",
+            ("sans-serif", 20),
+        )
+        .margin(15)
+        .x_label_area_size(90)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-0.5f64..n as f64 - 0.5, 0.0f64..1.05)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc("task")
+        .y_desc("training-set failure rate relative to L = 0")
+        .x_labels(n)
+        .x_label_formatter(&|x| category_label(labels, *x))
+        .x_label_style(
+            ("sans-serif", 13)
+                .into_font()
+                .transform(FontTransform::Rotate90),
+        )
+        .draw()
+        .map_err(&e)?;
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(-0.5, lo), (n as f64 - 0.5, hi)],
+            RGBColor(200, 200, 200).mix(0.5).filled(),
+        )))
+        .map_err(&e)?
+        .label(format!("band {lo}–{hi}"))
+        .legend(|(x, y)| {
+            Rectangle::new(
+                [(x, y - 5), (x + 20, y + 5)],
+                RGBColor(200, 200, 200).filled(),
+            )
+        });
+    for (i, t) in analysis.tasks.iter().enumerate() {
+        let x = i as f64;
+        let style = if t.best_in_band {
+            BLACK.filled()
+        } else {
+            BLACK.stroke_width(2)
+        };
+        chart
+            .draw_series(std::iter::once(Circle::new((x, t.best.2), 7, style)))
+            .map_err(&e)?;
+        chart
+            .draw_series(
+                t.detrimental
+                    .iter()
+                    .map(|&(_, r)| Cross::new((x, r), 6, RED.stroke_width(2))),
+            )
+            .map_err(&e)?;
+    }
+    legend(&mut chart, SeriesLabelPosition::LowerLeft).map_err(&e)?;
+    root.present().map_err(&e)
+}
+
+/// The prediction test per task: the heuristic's L minus the best early L in thresholded
+/// failure rate (percentage points; 0 where it is the best), green where it is not
+/// significantly worse (a hit), red where it is; the naive baseline's hit probability in grey
+/// bars on the right axis' scale (0–1 drawn as 0–the plot's top).
+pub fn tasks_prediction(
+    path: &Path,
+    labels: &[String],
+    analysis: &crate::tasks::TasksAnalysis,
+) -> PlotResult {
+    let e = err(path);
+    let root = SVGBackend::new(path, (1000, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let n = labels.len().max(1);
+    let top = analysis
+        .tasks
+        .iter()
+        .map(|t| t.heuristic_vs_best.0)
+        .fold(5.0f64, f64::max)
+        * 1.15;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Heuristic's L minus the best early L (points: green hit, red miss; bars: baseline hit probability × top)",
+            ("sans-serif", 17),
+        )
+        .margin(15)
+        .x_label_area_size(90)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-0.5f64..n as f64 - 0.5, 0.0f64..top)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc("task")
+        .y_desc("thresholded failure rate, heuristic − best (pp)")
+        .x_labels(n)
+        .x_label_formatter(&|x| category_label(labels, *x))
+        .x_label_style(
+            ("sans-serif", 13)
+                .into_font()
+                .transform(FontTransform::Rotate90),
+        )
+        .draw()
+        .map_err(&e)?;
+    for (i, t) in analysis.tasks.iter().enumerate() {
+        let x = i as f64;
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(x - 0.3, 0.0), (x + 0.3, t.baseline_hit * top)],
+                RGBColor(190, 190, 190).mix(0.6).filled(),
+            )))
+            .map_err(&e)?;
+        let colour = if t.hit { RGBColor(0, 150, 0) } else { RED };
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (x, t.heuristic_vs_best.0.max(0.0)),
+                6,
+                colour.filled(),
+            )))
+            .map_err(&e)?;
+    }
+    root.present().map_err(&e)
+}

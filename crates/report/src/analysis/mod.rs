@@ -383,7 +383,7 @@ fn analyse_runs(
         )?;
     }
     match spec.kind {
-        Kind::EpisodeBounds | Kind::SearchSpace => {} // refused above
+        Kind::EpisodeBounds | Kind::SearchSpace | Kind::Tasks => {} // refused above
         Kind::EffectTable | Kind::Curves => {
             let analysis = effects::compute(spec, &runs)?;
             effects::write(spec, analysis, &dir, &mut out)?;
