@@ -90,6 +90,12 @@ fn the_tasks_analysis_reads_the_paper_conditions_from_the_archive() {
         ],
         "{csv}"
     );
+    // The naive baseline's expected hits: 7 + 4 + 5 + 3 + 2 of the seven L 0.2..0.8.
+    let expected: f64 = rows
+        .iter()
+        .map(|r| r[col("baseline_hit_probability")].parse::<f64>().unwrap())
+        .sum();
+    assert!((expected - 21.0 / 7.0).abs() < 1e-12, "{expected}");
     // Nothing pre-registered among the paper's five.
     assert!(rows.iter().all(|r| &r[col("pre_registered")] == "false"));
     for svg in ["paper-tasks-complexity.svg", "paper-tasks-prediction.svg"] {

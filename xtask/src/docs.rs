@@ -7,11 +7,11 @@
 use crate::{paths, reproduce};
 use anyhow::{Context, Result, bail};
 use feedfreq_bench_harness::archive::Archive;
-use feedfreq_bench_harness::runner::{self, GridOptions, run_grid};
 use feedfreq_bench_harness::spec::{Scale, Spec};
-use feedfreq_bench_harness::store::{Store, write_atomic};
-use feedfreq_report::analysis::{self, Outputs};
+use feedfreq_bench_harness::store::write_atomic;
+use feedfreq_report::analysis::Outputs;
 use feedfreq_report::verdict::Study;
+use feedfreq_study::RunOptions;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -117,34 +117,22 @@ pub fn run(args: &DocsArgs) -> Result<()> {
 /// fails, naming what is missing, before analysing anything if some run is not there.
 pub(crate) fn from_archive(path: &Path, results: &Path, archive: &Arc<Archive>) -> Result<Outputs> {
     let spec = Spec::load(path, Scale::Paper, &paths::root())?;
+    let study = feedfreq_study::Study::of(spec, results, Arc::clone(archive));
     // Everything in this folder comes from the archive: a changed spec starts afresh.
-    let store = Store::open(results, &spec, true)?.with_archive(Arc::clone(archive));
-    let _lock = store.lock(None)?;
-    let runs = spec.runs();
-    let missing: Vec<String> = runner::grid_status(&store, false, &spec, runs)?
-        .iter()
-        .filter(|g| g.to_train > 0)
-        .map(|g| format!("{} L={} ({})", g.condition, g.schedule, g.to_train))
-        .collect();
-    if !missing.is_empty() {
-        bail!(
-            "{} needs runs the archive does not hold, by condition and L: {}; train them with \
-             `cargo xtask reproduce` and `cargo xtask archive add`",
-            spec.name,
-            missing.join(", ")
-        );
-    }
-    run_grid(
-        &spec,
-        &store,
-        GridOptions {
-            jobs: 0,
-            shard: None,
-            conditions: Vec::new(),
-            progress: false,
-            log_every: None,
-            reuse: true,
-        },
-    )?;
-    Ok(analysis::analyse(&spec, &store)?)
+    let outcome = study
+        .run(&RunOptions {
+            fresh: true,
+            no_train: true,
+            ..RunOptions::default()
+        })
+        .with_context(|| {
+            format!(
+                "{} needs runs the archive does not hold: train them with `cargo xtask \
+                 reproduce` and `cargo xtask archive add`",
+                study.spec().name
+            )
+        })?;
+    outcome
+        .outputs
+        .context("every run of the grid was selected, so it is analysed")
 }

@@ -4,11 +4,11 @@ use crate::{paths, table1, table2};
 use anyhow::{Context, Result, bail};
 use feedfreq_bench_harness::archive::Archive;
 use feedfreq_bench_harness::grid::Shard;
-use feedfreq_bench_harness::runner::{self, GridOptions, run_grid};
 use feedfreq_bench_harness::spec::{Kind, Scale, Spec};
 use feedfreq_bench_harness::store::{Store, write_atomic};
 use feedfreq_report::analysis;
 use feedfreq_report::output::Writer;
+use feedfreq_study::{RunOptions, Selection, Study};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -329,39 +329,34 @@ pub(crate) fn run_spec(
         report_written(written.files());
         return Ok(());
     }
+    let study = Study::of(spec, results, Arc::clone(archive));
+    let spec = study.spec();
     if let Some(n) = args.verify {
-        verify(&spec, archive, n, args.verify_seed, args.jobs)?;
+        verify(&study, n, args.verify_seed, args.jobs)?;
     }
-    let store = Store::open(results, &spec, args.fresh)?.with_archive(Arc::clone(archive));
-    // Held until the analysis is written: a second process on this folder is refused.
-    let _lock = store.lock(args.shard)?;
-    let runs = spec.runs().len();
     eprintln!(
-        "{} ({} scale): {} conditions x {} schedules x {} seeds = {runs} runs of {} epochs -> {}",
+        "{} ({} scale): {} conditions x {} schedules x {} seeds = {} runs of {} epochs -> {}",
         spec.name,
         scale.name(),
         spec.conditions.len(),
         spec.schedules.len(),
         spec.seeds,
+        spec.runs().len(),
         spec.epochs,
-        store.dir().display()
+        results.join(&spec.name).join(scale.name()).display()
     );
-    if args.no_train {
-        refuse_training(&spec, &store, args)?;
-    }
     let progress = std::env::var_os("CI").is_none() && std::io::stderr().is_terminal();
-    let report = run_grid(
-        &spec,
-        &store,
-        GridOptions {
-            jobs: args.jobs,
-            shard: args.shard,
-            conditions: args.conditions.clone(),
-            progress,
-            log_every: (!progress).then_some(std::time::Duration::from_secs(60)),
-            reuse: !args.no_reuse,
-        },
-    )?;
+    let outcome = study.run(&RunOptions {
+        jobs: args.jobs,
+        selection: selection(args),
+        fresh: args.fresh,
+        no_reuse: args.no_reuse,
+        no_train: args.no_train,
+        progress,
+        log_every: (!progress).then_some(std::time::Duration::from_secs(60)),
+    })?;
+    let report = &outcome.report;
+    let dir = results.join(&spec.name).join(scale.name());
     for (path, reason) in &report.rejected {
         eprintln!(
             "rejected a stored run file, kept as {path}: it {reason}; the run is taken again from shared runs or the archive, or retrained"
@@ -372,11 +367,11 @@ pub(crate) fn run_spec(
             "not taken: {}: {}; the run is taken from elsewhere or retrained into {}",
             r.what,
             r.reason,
-            store.dir().display()
+            dir.display()
         );
     }
     if let Some(path) = &args.report_json {
-        append_report(&paths::resolve(path), &spec, &report)?;
+        append_report(&paths::resolve(path), spec, report)?;
     }
     eprintln!(
         "{} runs selected: {} already finished, {} taken from other specs, {} from the archive, {} trained now ({} steps in {:.1} s, {:.0} steps/s)",
@@ -405,21 +400,26 @@ pub(crate) fn run_spec(
             report.selected
         );
     }
-    if args.shard.is_some() || !args.conditions.is_empty() {
-        let missing = spec.runs().iter().filter(|k| !store.is_finished(k)).count();
-        if missing > 0 {
-            eprintln!(
-                "selection done; {missing} runs of other shards or conditions missing, analysis skipped"
-            );
-            return Ok(());
-        }
-    }
-    let outputs = analysis::analyse(&spec, &store).context("analysis")?;
-    let manifest = store.dir().join(format!("{}-manifest.json", spec.name));
-    write_atomic(&manifest, provenance(&spec).as_bytes())?;
-    print_analysis(&outputs);
+    let Some(outputs) = &outcome.outputs else {
+        eprintln!(
+            "selection done; {} runs of other shards or conditions missing, analysis skipped",
+            outcome.missing
+        );
+        return Ok(());
+    };
+    let manifest = dir.join(format!("{}-manifest.json", spec.name));
+    write_atomic(&manifest, provenance(spec).as_bytes())?;
+    print_analysis(outputs);
     eprintln!("wrote {}", manifest.display());
     Ok(())
+}
+
+/// The runs `args` selects.
+fn selection(args: &ReproduceArgs) -> Selection {
+    Selection {
+        shard: args.shard,
+        conditions: args.conditions.clone(),
+    }
 }
 
 /// What produced an analysis, as JSON: the resolved spec (hyperparameter values included), the
@@ -527,40 +527,34 @@ pub(crate) fn status(
         println!("{}: trains nothing (writes its table when run)", spec.name);
         return Ok(0);
     }
-    let (store, other) = Store::peek(results, spec)?;
-    let store = store.with_archive(Arc::clone(archive));
-    let mut runs = feedfreq_bench_harness::grid::of_conditions(spec.runs(), &args.conditions)
-        .map_err(anyhow::Error::msg)?;
-    if let Some(shard) = args.shard {
-        runs = shard.select(&runs);
-    }
-    let groups = runner::grid_status(&store, other.is_some(), spec, &runs)?;
-    let sum = |f: fn(&runner::GroupStatus) -> usize| groups.iter().map(f).sum::<usize>();
+    let study = Study::of(spec.clone(), results, Arc::clone(archive));
+    let st = study.status(&selection(args))?;
     println!(
         "{} ({} scale) -> {}: {} runs, {} finished, {} damaged (set aside when run, then taken or trained as counted next), {} in shared-runs, {} in the archive (both taken{}), {} to train",
         spec.name,
         spec.scale.name(),
-        store.dir().display(),
-        runs.len(),
-        sum(|g| g.finished),
-        sum(|g| g.damaged),
-        sum(|g| g.shared),
-        sum(|g| g.archived),
+        st.dir.display(),
+        st.runs,
+        st.sum(|g| g.finished),
+        st.sum(|g| g.damaged),
+        st.sum(|g| g.shared),
+        st.sum(|g| g.archived),
         if args.no_reuse {
             " only without --no-reuse"
         } else {
             ", not trained"
         },
-        sum(|g| g.to_train),
+        st.to_train(),
     );
-    if let Some(found) = other {
+    if let Some(found) = &st.other_spec {
         println!(
             "  the folder holds another spec's results (hash {found}, this spec {}): the command \
              refuses to run until --fresh, which keeps them under a new name",
-            store.spec_hash()
+            st.spec_hash
         );
     }
-    for g in groups
+    for g in st
+        .groups
         .iter()
         .filter(|g| g.finished < g.shared + g.archived + g.finished + g.to_train)
     {
@@ -569,89 +563,19 @@ pub(crate) fn status(
             g.condition, g.schedule, g.finished, g.damaged, g.shared, g.archived, g.to_train
         );
     }
-    for d in damaged_archived(spec, &store, &runs) {
+    for d in &st.damaged_archived {
         println!("  not taken: {}: {}", d.what, d.reason);
     }
-    Ok(sum(|g| g.to_train))
+    Ok(st.to_train())
 }
 
-/// `--no-train`: fails unless every selected run is finished, shared or archived.
-fn refuse_training(spec: &Spec, store: &Store, args: &ReproduceArgs) -> Result<()> {
-    let mut runs = feedfreq_bench_harness::grid::of_conditions(spec.runs(), &args.conditions)
-        .map_err(anyhow::Error::msg)?;
-    if let Some(shard) = args.shard {
-        runs = shard.select(&runs);
-    }
-    let groups = runner::grid_status(store, false, spec, &runs)?;
-    let missing: Vec<String> = groups
-        .iter()
-        .filter(|g| g.to_train > 0)
-        .map(|g| format!("{} L={} ({})", g.condition, g.schedule, g.to_train))
-        .collect();
-    if missing.is_empty() {
-        return Ok(());
-    }
-    let n: usize = groups.iter().map(|g| g.to_train).sum();
-    let damaged: Vec<String> = damaged_archived(spec, store, &runs)
-        .into_iter()
-        .map(|d| format!("{}: {}", d.what, d.reason))
-        .collect();
-    bail!(
-        "--no-train: {n} of {} runs of {} are neither finished in {} nor in shared-runs nor in the \
-         archive, by condition and L: {}{}; run without --no-train to train them",
-        runs.len(),
-        spec.name,
-        store.dir().display(),
-        missing.join(", "),
-        if damaged.is_empty() {
-            String::new()
-        } else {
-            format!(
-                "; among them, archived but not used (damaged): {}",
-                damaged.join("; ")
-            )
-        }
-    )
-}
-
-/// The archived runs among `runs` that the archive holds but cannot give (digest or value
-/// checks failed), for runs not finished in the folder.
-fn damaged_archived(
-    spec: &Spec,
-    store: &Store,
-    runs: &[feedfreq_bench_harness::grid::RunKey],
-) -> Vec<feedfreq_bench_harness::store::Rejected> {
-    runs.iter()
-        .filter(|k| !matches!(store.check(k, spec.epochs), Ok(Some(Ok(())))))
-        .filter_map(|k| store.archive_damage(&runner::run_hash(spec, k), spec.epochs))
-        .collect()
-}
-
-/// `--verify N`: retrains N archived runs of `spec` (drawn with `seed`) and fails unless each
-/// is bit for bit its record; N above the number archived is refused before anything trains.
-fn verify(
-    spec: &Spec,
-    archive: &Archive,
-    n: VerifyCount,
-    seed: Option<u64>,
-    jobs: usize,
-) -> Result<()> {
-    let archived = runner::archived_runs(spec, archive).len();
+/// `--verify N`: retrains N archived runs of the study (drawn with `seed`) and fails unless
+/// each is bit for bit its record; N above the number archived is refused before anything
+/// trains.
+fn verify(study: &Study, n: VerifyCount, seed: Option<u64>, jobs: usize) -> Result<()> {
+    let spec = study.spec();
     let n = match n {
-        VerifyCount::All if archived == 0 => bail!(
-            "--verify all: the archive ({}) holds none of {}'s runs at {} scale",
-            archive.dir().display(),
-            spec.name,
-            spec.scale.name()
-        ),
         VerifyCount::All => None,
-        VerifyCount::Some(n) if n > archived => bail!(
-            "--verify {n}: the archive ({}) holds {archived} of {}'s runs at {} scale; allowed \
-             are 1 to {archived}, or `all`",
-            archive.dir().display(),
-            spec.name,
-            spec.scale.name()
-        ),
         VerifyCount::Some(n) => Some(n),
     };
     let seed = seed.unwrap_or_else(|| {
@@ -659,12 +583,15 @@ fn verify(
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_nanos() as u64)
     });
-    eprintln!(
-        "verifying {} of {archived} archived runs of {} (--verify-seed {seed})",
-        n.map_or_else(|| "all".to_owned(), |n| n.to_string()),
-        spec.name
-    );
-    let checked = runner::verify_archived(spec, archive, n, seed, jobs);
+    let archived = study.archived();
+    if n.is_none_or(|n| n <= archived) && archived > 0 {
+        eprintln!(
+            "verifying {} of {archived} archived runs of {} (--verify-seed {seed})",
+            n.map_or_else(|| "all".to_owned(), |n| n.to_string()),
+            spec.name
+        );
+    }
+    let checked = study.verify(n, seed, jobs)?;
     for v in &checked {
         match &v.outcome {
             Ok(()) => eprintln!(

@@ -14,11 +14,11 @@ use crate::reproduce::{self, ReproduceArgs};
 use anyhow::{Context, Result, bail};
 use feedfreq_bench_harness::archive::Archive;
 use feedfreq_bench_harness::spec::{Spec, TasksSection};
-use feedfreq_bench_harness::store::Store;
 use feedfreq_report::analysis::{self, ComplexityRow};
 use feedfreq_report::heuristic;
 use feedfreq_report::output::Writer;
 use feedfreq_report::tasks::{self, Origin, TaskInput};
+use feedfreq_study::Study;
 use feedfreq_teacher::AskLikelihood;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -81,8 +81,9 @@ pub fn run(
     let mut complexity: BTreeMap<String, Vec<(AskLikelihood, f64)>> = BTreeMap::new();
     for name in &t.complexity {
         let s = Spec::load(&reproduce::project_spec_path(name)?, spec.scale, &root)?;
-        let store = Store::open(results, &s, false)?.with_archive(Arc::clone(archive));
-        let outputs = analysis::analyse(&s, &store).with_context(|| s.name.clone())?;
+        let outputs = Study::of(s, results, Arc::clone(archive))
+            .analyse()
+            .with_context(|| name.clone())?;
         let table = outputs
             .complexity
             .with_context(|| format!("{name}: not a complexity spec"))?;
@@ -110,8 +111,8 @@ pub fn run(
     let mut inputs: Vec<TaskInput> = Vec::new();
     for name in &t.learning {
         let s = Spec::load(&reproduce::project_spec_path(name)?, spec.scale, &root)?;
-        let store = Store::open(results, &s, false)?.with_archive(Arc::clone(archive));
-        for cr in analysis::load(&s, &store).with_context(|| s.name.clone())? {
+        let study = Study::of(s.clone(), results, Arc::clone(archive));
+        for cr in study.load().with_context(|| s.name.clone())? {
             let task = cr.condition.clone();
             if !spec.conditions.iter().any(|c| c.name == task)
                 || inputs.iter().any(|i| i.task == task)
