@@ -6,9 +6,10 @@ use crate::imperfection::Imperfection;
 use crate::teacher::{MistakeCorrecting, Teacher, Verdict};
 use feedfreq_rng::unit;
 use rand_core::Rng;
+use serde::{Deserialize, Serialize};
 
 /// Consultations and reported mistakes, counted per epoch by the caller.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FeedbackCounts {
     /// Steps on which the teacher was consulted.
     pub consultations: u64,
@@ -20,7 +21,10 @@ pub struct FeedbackCounts {
 ///
 /// The draw is made on every step, whatever L is, so runs with different L see the same
 /// sequence of draws: the steps consulted at a smaller L are a subset of those at a larger one.
-#[derive(Clone, Debug)]
+///
+/// Serialisable (with a generator that is: `feedfreq_rng::SeedRng` is), so a channel can be
+/// saved mid-run and restored to continue with the same draws.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Feedback<R, T = MistakeCorrecting> {
     schedule: Schedule,
     teacher: T,
@@ -67,6 +71,21 @@ impl<R: Rng, T: Teacher> Feedback<R, T> {
         self.imperfection = imperfection;
         self.advice = (imperfection.error_rate > 0.0).then_some(advice);
         self
+    }
+
+    /// The same channel as new again, its draws from `rng` and `advice`: L back at the
+    /// schedule's value for epoch 1, every count zero. Equal to building it anew with
+    /// [`Feedback::with_teacher`] and [`Feedback::imperfect`] from the same schedule, teacher and
+    /// imperfection.
+    pub fn restart(&mut self, rng: R, advice: R) {
+        self.current = self.schedule.at(&Progress {
+            epoch: 1,
+            ..Progress::default()
+        });
+        self.rng = rng;
+        self.counts = FeedbackCounts::default();
+        self.total = FeedbackCounts::default();
+        self.advice = (self.imperfection.error_rate > 0.0).then_some(advice);
     }
 
     /// Counts over the whole run.
@@ -187,6 +206,64 @@ mod tests {
 
     fn imperfect(l: f64, imperfection: Imperfection) -> Feedback<ChaCha8Rng> {
         feedback(l).imperfect(imperfection, ChaCha8Rng::seed_from_u64(99))
+    }
+
+    #[test]
+    fn a_restarted_channel_is_a_new_one() {
+        let noisy = Imperfection {
+            error_rate: 0.3,
+            correction_budget: Some(40),
+            ..Imperfection::default()
+        };
+        let mut used = Feedback::new(Schedule::paper_adaptive(), ChaCha8Rng::seed_from_u64(1))
+            .imperfect(noisy, ChaCha8Rng::seed_from_u64(2));
+        used.begin_epoch(&Progress {
+            epoch: 18,
+            ..Progress::default()
+        });
+        for i in 0..500 {
+            used.consult(1.0, if i % 2 == 0 { 0.5 } else { 1.5 });
+        }
+        assert!(used.totals().mistakes > 0);
+        used.restart(ChaCha8Rng::seed_from_u64(7), ChaCha8Rng::seed_from_u64(8));
+        let mut new = Feedback::new(Schedule::paper_adaptive(), ChaCha8Rng::seed_from_u64(7))
+            .imperfect(noisy, ChaCha8Rng::seed_from_u64(8));
+        assert_eq!(used.ask_likelihood(), new.ask_likelihood());
+        assert_eq!((used.counts(), used.totals()), (new.counts(), new.totals()));
+        for epoch in [1, 18] {
+            let progress = Progress {
+                epoch,
+                ..Progress::default()
+            };
+            used.begin_epoch(&progress);
+            new.begin_epoch(&progress);
+            for i in 0..500 {
+                let d = if i % 3 == 0 { 0.5 } else { 1.5 };
+                assert_eq!(used.consult(1.0, d), new.consult(1.0, d));
+            }
+        }
+        assert_eq!(used.totals(), new.totals());
+    }
+
+    #[test]
+    fn a_saved_channel_goes_on_with_the_same_draws() {
+        let mut f = imperfect(
+            0.7,
+            Imperfection {
+                error_rate: 0.2,
+                ..Imperfection::default()
+            },
+        );
+        for _ in 0..123 {
+            f.consult(1.0, 0.5);
+        }
+        let text = serde_json::to_string(&f).unwrap();
+        let mut g: Feedback<ChaCha8Rng> = serde_json::from_str(&text).unwrap();
+        for i in 0..1000 {
+            let d = if i % 2 == 0 { 0.5 } else { 1.5 };
+            assert_eq!(f.consult(1.0, d), g.consult(1.0, d));
+        }
+        assert_eq!(f.totals(), g.totals());
     }
 
     #[test]

@@ -18,7 +18,7 @@ pub trait Teacher {
 }
 
 /// The paper's teacher: an action is good only if it strictly decreased the distance to the goal.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct MistakeCorrecting;
 
 impl Teacher for MistakeCorrecting {
