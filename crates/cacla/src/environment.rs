@@ -68,6 +68,10 @@ impl Reaching {
     pub fn joints(&self) -> &[f64] {
         &self.q
     }
+    /// The current goal (task-space coordinates, length [`Condition::task_dim`]).
+    pub fn goal(&self) -> &[f64] {
+        &self.goal[..self.cond.task_dim()]
+    }
     /// Current distance of the tool point to the goal (metres).
     pub fn distance(&self) -> f64 {
         self.distance

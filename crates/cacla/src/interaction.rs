@@ -17,6 +17,7 @@ use crate::training::streams;
 use feedfreq_kinematics::Condition;
 use feedfreq_rng::{SeedRng, stream};
 use feedfreq_teacher::{Feedback, Imperfection, Progress, Schedule, StepCount, Verdict};
+use serde::{Deserialize, Serialize};
 
 /// What one executed action came to.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,6 +40,24 @@ impl Step {
     pub fn reward(&self) -> f32 {
         if self.reached { 1.0 } else { 0.0 }
     }
+}
+
+/// An [`Interaction`] between two steps, as [`Interaction::save`] takes it: the feedback
+/// channel (its draws included), the configuration, the goal and the episode's account. The
+/// distance to the goal is not stored: it is recomputed from the configuration, with the same
+/// bits.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct InteractionState {
+    /// The feedback channel.
+    pub feedback: Feedback<SeedRng>,
+    /// The moving joints (radians).
+    pub joints: Vec<f64>,
+    /// The goal (task-space coordinates).
+    pub goal: Vec<f64>,
+    /// Steps_max spent in the episode.
+    pub used: u32,
+    /// Actions executed in the episode.
+    pub executed: u32,
 }
 
 /// One agent's environment and teacher: a [`Reaching`] task, its feedback channel and the
@@ -76,6 +95,52 @@ impl Interaction {
             used: 0,
             executed: 0,
         }
+    }
+
+    /// Restarts the teacher's draws from agent seed `seed`: the channel is then the one
+    /// [`Interaction::new`] builds with that seed (L at epoch 1's value, every count zero), and
+    /// the episode account is zero; call [`Interaction::reset`] before the next step. Cheaper
+    /// than building anew, which estimates the condition's task box again.
+    pub fn reseed(&mut self, seed: u64) {
+        self.feedback.restart(
+            stream(seed, streams::TEACHER),
+            stream(seed, streams::ADVICE),
+        );
+        self.used = 0;
+        self.executed = 0;
+    }
+
+    /// What of the interaction changes as it runs, for saving it mid-run.
+    pub fn save(&self) -> InteractionState {
+        InteractionState {
+            feedback: self.feedback.clone(),
+            joints: self.env.joints().to_vec(),
+            goal: self.env.goal().to_vec(),
+            used: self.used,
+            executed: self.executed,
+        }
+    }
+
+    /// Restores what [`Interaction::save`] saved from an interaction of the same condition:
+    /// the next step is then the one the saved interaction would have taken. The condition's
+    /// shapes are checked (an error says which), nothing else.
+    pub fn restore(&mut self, state: InteractionState) -> Result<(), String> {
+        let cond = self.env.condition();
+        if state.joints.len() != cond.dof() || state.goal.len() != cond.task_dim() {
+            return Err(format!(
+                "a saved interaction of {} joints and {} goal coordinates, but {} has {} and {}",
+                state.joints.len(),
+                state.goal.len(),
+                cond.name(),
+                cond.dof(),
+                cond.task_dim()
+            ));
+        }
+        self.env.reset(&state.joints, &state.goal);
+        self.feedback = state.feedback;
+        self.used = state.used;
+        self.executed = state.executed;
+        Ok(())
     }
 
     /// The environment.
@@ -180,6 +245,64 @@ mod tests {
         }
         assert!(corrected > 5, "{corrected}");
         assert_eq!(it.executed(), 20);
+    }
+
+    /// Steps `it` with a fixed cycle of actions, returning every outcome and state.
+    fn walk(it: &mut Interaction, n: usize) -> Vec<(Step, [f32; 4])> {
+        (0..n)
+            .map(|k| {
+                let a = [[0.4, -0.3], [-0.4, 0.3], [0.9, 0.2]][k % 3];
+                let s = it.step(&a);
+                let mut state = [0.0f32; 4];
+                it.state(&mut state);
+                if s.reached || s.truncated {
+                    it.reset(&[0.1, -0.2], &[0.5, 0.3]);
+                }
+                (s, state)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_reseeded_interaction_is_a_new_one() {
+        let mut used = interaction(0.6, StepCount::Executed);
+        used.reset(&[0.0, 0.0], &[0.5, 0.3]);
+        walk(&mut used, 50);
+        used.reseed(9);
+        let mut new = Interaction::new(
+            Condition::kuka2(),
+            Schedule::constant(0.6).unwrap(),
+            Imperfection::default(),
+            StepCount::Executed,
+            9,
+        );
+        for it in [&mut used, &mut new] {
+            it.reset(&[0.0, 0.0], &[0.5, 0.3]);
+        }
+        assert_eq!(walk(&mut used, 200), walk(&mut new, 200));
+    }
+
+    #[test]
+    fn a_restored_interaction_takes_the_saved_ones_next_steps() {
+        let mut it = interaction(0.7, StepCount::UndoAsStep);
+        it.reset(&[0.0, 0.0], &[0.5, 0.3]);
+        walk(&mut it, 37);
+        let saved = it.save();
+        let mut other = interaction(0.1, StepCount::UndoAsStep);
+        other.restore(saved.clone()).unwrap();
+        assert_eq!(
+            other.env().distance().to_bits(),
+            it.env().distance().to_bits()
+        );
+        assert_eq!(walk(&mut other, 200), walk(&mut it, 200));
+        let mut nao = Interaction::new(
+            Condition::nao4(),
+            Schedule::constant(0.5).unwrap(),
+            Imperfection::default(),
+            StepCount::Executed,
+            1,
+        );
+        assert!(nao.restore(saved).unwrap_err().contains("nao4"));
     }
 
     #[test]

@@ -33,7 +33,7 @@ pub use capacity::{Capacity, NetworkCapacity};
 pub use environment::{Reaching, Transition};
 pub use evaluation::Evaluator;
 pub use hyperparams::{CriticGradient, Hyperparams, NetworkSpec};
-pub use interaction::{Interaction, Step};
+pub use interaction::{Interaction, InteractionState, Step};
 pub use training::{
     ACTOR_UPDATES_PER_STEP, ActorBudget, EpochMetrics, Evaluation, Event, Run, RunConfig,
     TrainError, WorkCounts, train,
