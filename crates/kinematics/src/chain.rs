@@ -17,6 +17,9 @@ use std::sync::Arc;
 /// have as many).
 pub const MAX_JOINTS: usize = 7;
 
+/// Most points [`Chain::points`] writes: the base origin, one per joint and the tool point.
+pub const MAX_POINTS: usize = MAX_JOINTS + 2;
+
 /// Which arm of the NAO. The right arm mirrors the left in the torso's x-z plane.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Side {
@@ -210,6 +213,79 @@ impl Chain {
             Chain::Serial(c) => out[..c.dof()].copy_from_slice(c.limits()),
         }
         out
+    }
+
+    /// The chain as a polyline for drawing (metres, base frame), for the full joint vector `q`:
+    /// the base frame's origin, the joints' origins in chain order (the NAO: shoulder, elbow,
+    /// wrist), then the tool point, which is [`Chain::position`]. Returns how many points it
+    /// wrote to the front of `out`; consecutive points may coincide (KUKA joints whose offsets
+    /// are zero). Allocates nothing.
+    ///
+    /// # Panics
+    /// If `q.len()` differs from [`Chain::joints`], as [`Chain::position`].
+    pub fn points(&self, q: &[f64], out: &mut [DVec3; MAX_POINTS]) -> usize {
+        let tool = self.position(q);
+        let mut n = 0;
+        let mut push = |p: DVec3| {
+            out[n] = p;
+            n += 1;
+        };
+        match self {
+            Chain::Nao(arm) | Chain::NaoShifted(arm) => {
+                use nao_lengths::*;
+                let (origin, q) = match self {
+                    Chain::NaoShifted(_) => (
+                        arm.shoulder(),
+                        [q[0], q[1] + FRAC_PI_2, -q[2], q[3] + FRAC_PI_2],
+                    ),
+                    _ => (DVec3::ZERO, [q[0], q[1], q[2], q[3]]),
+                };
+                let elbow = DVec3::new(UPPER_ARM_LENGTH, arm.side.y_sign() * ELBOW_OFFSET_Y, 0.0);
+                let shoulder_rot = DMat3::from_rotation_y(q[0]) * DMat3::from_rotation_z(q[1]);
+                let elbow_rot = DMat3::from_rotation_x(q[2]) * DMat3::from_rotation_z(q[3]);
+                if origin == DVec3::ZERO {
+                    push(DVec3::ZERO);
+                }
+                push(arm.shoulder() - origin);
+                push(arm.shoulder() + shoulder_rot * elbow - origin);
+                if arm.tool == NaoTool::Hand {
+                    let wrist = DVec3::new(LOWER_ARM_LENGTH, 0.0, 0.0);
+                    push(arm.shoulder() + shoulder_rot * (elbow + elbow_rot * wrist) - origin);
+                }
+            }
+            Chain::Kuka(_) => {
+                let mut rot = DMat3::IDENTITY;
+                let mut p = DVec3::ZERO;
+                push(p);
+                for (i, &theta) in q.iter().enumerate().take(6) {
+                    rot *= DMat3::from_rotation_z(theta);
+                    p += rot * DVec3::new(KukaIiwa14::A[i], 0.0, KukaIiwa14::D[i]);
+                    rot *= DMat3::from_rotation_x(KukaIiwa14::ALPHA[i]);
+                    push(p);
+                }
+            }
+            Chain::Serial(c) => {
+                push(DVec3::ZERO);
+                let mut rot = DMat3::IDENTITY;
+                let mut p = DVec3::ZERO;
+                for (seg, &x) in c.segments().iter().zip(q) {
+                    p += rot * seg.translation;
+                    push(p);
+                    rot *= seg.rotation;
+                    match seg.motion {
+                        crate::serial_chain::Motion::Revolute => {
+                            let (s, c) = x.sin_cos();
+                            let (cx, cy) = (rot.x_axis, rot.y_axis);
+                            rot.x_axis = cx * c + cy * s;
+                            rot.y_axis = cy * c - cx * s;
+                        }
+                        crate::serial_chain::Motion::Prismatic => p += rot.z_axis * x,
+                    }
+                }
+            }
+        }
+        push(tool);
+        n
     }
 
     /// Tool point (metres, base frame) for the full joint vector `q` (length [`Chain::joints`]).

@@ -4,7 +4,7 @@
 //! moves in, the goal zone radius and the episode bounds. A variant (the other arm, the NAO's
 //! wrist point, another goal radius) is a builder call or a name suffix, e.g. `nao4-right-wrist`.
 
-use crate::chain::{Chain, KukaIiwa14, MAX_JOINTS, NaoArm, NaoTool, Side};
+use crate::chain::{Chain, KukaIiwa14, MAX_JOINTS, MAX_POINTS, NaoArm, NaoTool, Side};
 use crate::task_space::TaskSpace;
 use glam::DVec3;
 use std::f64::consts::PI;
@@ -353,6 +353,17 @@ impl Condition {
         self.chain.position(&full[..self.chain.joints()])
     }
 
+    /// The chain as a polyline (base origin, joints, tool point; see [`Chain::points`]) for the
+    /// moving joints `q`, the others at their held values; returns the number of points.
+    pub fn chain_points(&self, q: &[f64], out: &mut [DVec3; MAX_POINTS]) -> usize {
+        debug_assert_eq!(q.len(), self.active.len());
+        let mut full = self.rest;
+        for (&j, &x) in self.active.iter().zip(q) {
+            full[j] = x;
+        }
+        self.chain.points(&full[..self.chain.joints()], out)
+    }
+
     /// Tool point in task-space coordinates (length [`Condition::task_dim`]) written to `out`.
     pub fn task_point(&self, q: &[f64], out: &mut [f64]) {
         self.task.project(self.tool_point(q), out);
@@ -402,6 +413,41 @@ mod tests {
     }
 
     use super::*;
+
+    /// The drawn chain is the chain: it ends at the tool point, bit for bit, and its links are
+    /// rigid (each segment's length is the same in every configuration).
+    #[test]
+    fn chain_points_end_at_the_tool_point_along_rigid_links() {
+        for name in BASE_NAMES
+            .iter()
+            .copied()
+            .chain(["nao4-hand", "nao2-right-wrist"])
+        {
+            let cond = Condition::by_name(name).unwrap();
+            let mut lengths: Option<Vec<f64>> = None;
+            for k in 0..25 {
+                let q: Vec<f64> = cond
+                    .limits()
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &(lo, hi))| lo + (hi - lo) * ((k * 7 + i * 3) % 11) as f64 / 10.0)
+                    .collect();
+                let mut out = [DVec3::ZERO; MAX_POINTS];
+                let n = cond.chain_points(&q, &mut out);
+                assert!(n >= 3, "{name}: {n} points");
+                assert_eq!(out[n - 1], cond.tool_point(&q), "{name}");
+                let l: Vec<f64> = out[..n].windows(2).map(|w| w[0].distance(w[1])).collect();
+                match &lengths {
+                    None => lengths = Some(l),
+                    Some(first) => {
+                        for (a, b) in first.iter().zip(&l) {
+                            assert!((a - b).abs() < 1e-12, "{name}: {first:?} vs {l:?}");
+                        }
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn names_resolve_and_unknown_names_list_the_allowed_ones() {

@@ -22,7 +22,7 @@ pub mod serial_chain;
 pub mod task_space;
 pub mod urdf;
 
-pub use chain::{Chain, KukaIiwa14, NaoArm, NaoTool, Side};
+pub use chain::{Chain, KukaIiwa14, MAX_POINTS, NaoArm, NaoTool, Side};
 pub use condition::{Condition, PAPER_NAMES, UnknownCondition, paper_condition};
 pub use dataset::{Dataset, Datasets, Split, distance};
 pub use glam::DVec3;
