@@ -153,17 +153,44 @@ impl KukaIiwa14 {
     }
 
     /// Flange centre for `q = [A1, …, A7]`.
+    ///
+    /// The rotations that do not depend on `q` — each joint's `Rx(α)`, and `Rz(0)` of a joint at
+    /// +0.0 (the held joints of the 2 and 4 DoF conditions) — are the same matrices as
+    /// `DMat3::from_rotation_x(α)` and `DMat3::from_rotation_z(0.0)` build, computed once
+    /// ([`kuka_rotations`]): the result has the bits of building them on every call, at a
+    /// fraction of the sines and cosines.
     pub fn position(&self, q: &[f64; 7]) -> DVec3 {
+        let fixed = kuka_rotations();
         let mut rot = DMat3::IDENTITY;
         let mut p = DVec3::ZERO;
         for (i, &theta) in q.iter().enumerate() {
             // Rz(θ) then Tz(d) Tx(a): the translation is (a, 0, d) in the rotated frame.
-            rot *= DMat3::from_rotation_z(theta);
+            rot *= if theta.to_bits() == 0 {
+                fixed.z_zero
+            } else {
+                DMat3::from_rotation_z(theta)
+            };
             p += rot * DVec3::new(Self::A[i], 0.0, Self::D[i]);
-            rot *= DMat3::from_rotation_x(Self::ALPHA[i]);
+            rot *= fixed.x_alpha[i];
         }
         p
     }
+}
+
+/// The KUKA chain's rotations that do not depend on the joint angles.
+struct KukaRotations {
+    /// `DMat3::from_rotation_x(KukaIiwa14::ALPHA[i])`.
+    x_alpha: [DMat3; 7],
+    /// `DMat3::from_rotation_z(0.0)`.
+    z_zero: DMat3,
+}
+
+fn kuka_rotations() -> &'static KukaRotations {
+    static ROTATIONS: std::sync::OnceLock<KukaRotations> = std::sync::OnceLock::new();
+    ROTATIONS.get_or_init(|| KukaRotations {
+        x_alpha: KukaIiwa14::ALPHA.map(DMat3::from_rotation_x),
+        z_zero: DMat3::from_rotation_z(0.0),
+    })
 }
 
 /// A kinematic chain that a condition can drive.
@@ -260,7 +287,7 @@ impl Chain {
                 for (i, &theta) in q.iter().enumerate().take(6) {
                     rot *= DMat3::from_rotation_z(theta);
                     p += rot * DVec3::new(KukaIiwa14::A[i], 0.0, KukaIiwa14::D[i]);
-                    rot *= DMat3::from_rotation_x(KukaIiwa14::ALPHA[i]);
+                    rot *= kuka_rotations().x_alpha[i];
                     push(p);
                 }
             }
@@ -323,6 +350,45 @@ mod tests {
         };
         let p = arm.position(&[0.0; 4]);
         assert!((p - DVec3::new(0.2187, 0.113, 0.08769)).length() < 1e-12);
+    }
+
+    #[test]
+    fn kuka_cached_rotations_change_no_bit() {
+        // The chain as it was computed before the fixed rotations were cached.
+        fn direct(q: &[f64; 7]) -> DVec3 {
+            let mut rot = DMat3::IDENTITY;
+            let mut p = DVec3::ZERO;
+            for (i, &theta) in q.iter().enumerate() {
+                rot *= DMat3::from_rotation_z(theta);
+                p += rot * DVec3::new(KukaIiwa14::A[i], 0.0, KukaIiwa14::D[i]);
+                rot *= DMat3::from_rotation_x(KukaIiwa14::ALPHA[i]);
+            }
+            p
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for k in 0..20_000 {
+            let mut q = [0.0; 7];
+            for (i, x) in q.iter_mut().enumerate() {
+                let r = next();
+                *x = match (k + i) % 5 {
+                    0 => 0.0,
+                    1 => -0.0,
+                    _ => ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 6.0,
+                };
+            }
+            let (a, b) = (KukaIiwa14.position(&q), direct(&q));
+            assert_eq!(
+                a.to_array().map(f64::to_bits),
+                b.to_array().map(f64::to_bits),
+                "{q:?}"
+            );
+        }
     }
 
     #[test]
