@@ -39,6 +39,16 @@ def test_the_robust_statistics_match_the_reference_cases():
         np.testing.assert_allclose(stats.benjamini_hochberg(c["p"]), c["fdr_bh"], rtol=1e-12)
 
 
+def test_probability_of_improvement_counts_how_often_x_is_higher():
+    """P(X > Y) + P(X = Y)/2, by hand: x = [0.2, 0.5] against y = [0.1, 0.5, 0.9] has six pairs;
+    X > Y in two (0.2 > 0.1, 0.5 > 0.1), X = Y in one (0.5, 0.5): (2 + 0.5) / 6. With failure
+    rates (lower is better) that is how likely y's agent beats x's."""
+    assert stats.probability_of_improvement([0.2, 0.5], [0.1, 0.5, 0.9]) == 2.5 / 6
+    assert stats.probability_of_improvement([0.1, 0.5, 0.9], [0.2, 0.5]) == 3.5 / 6
+    # A baseline that always fails more is improved on for certain.
+    assert stats.probability_of_improvement([0.8, 0.9], [0.1, 0.2]) == 1.0
+
+
 def test_live_scipy_agrees():
     scipy_stats = pytest.importorskip("scipy.stats")
     rng = np.random.default_rng(1)

@@ -45,7 +45,10 @@ def iqm(x) -> float:
 
 
 def probability_of_improvement(x, y) -> float:
-    """P(X < Y) + P(X = Y)/2: how likely an agent of x beats one of y (lower is better)."""
+    """P(X > Y) + P(X = Y)/2 for one draw X of ``x`` and one Y of ``y`` (rliable's
+    ``probability_of_improvement``, = U of x / (n m) of the Mann-Whitney test). Scores here are
+    failure rates, lower is better, so this is how likely an agent of ``y`` beats one of ``x``:
+    the study's tables report ``probability_of_improvement(baseline, treated)``."""
     return _core.probability_of_improvement(_sample(x, "x"), _sample(y, "y"))
 
 
