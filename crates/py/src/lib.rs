@@ -10,30 +10,30 @@ use feedfreq_bench_harness::NUMERICS_VERSION;
 use feedfreq_bench_harness::archive::read_batch;
 use feedfreq_bench_harness::export::runs_csv;
 use feedfreq_bench_harness::store::RunRecord;
-use feedfreq_cacla::training::streams;
-use feedfreq_cacla::{Evaluator, Interaction};
+use feedfreq_cacla::Evaluator;
 use feedfreq_kinematics::condition::BASE_NAMES;
 use feedfreq_kinematics::{Condition, Dataset, Datasets, Split};
 use feedfreq_nn::{Checkpoint, Mlp};
-use feedfreq_rng::{SeedRng, stream, unit};
 use feedfreq_stats as stats;
-use feedfreq_teacher::{Imperfection, Progress, Schedule, StepCount};
-use numpy::{
-    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
-};
+use feedfreq_teacher::{Schedule, StepCount};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
 
-fn value_error(message: impl Into<String>) -> PyErr {
+mod render;
+mod task;
+mod vector;
+
+pub(crate) fn value_error(message: impl Into<String>) -> PyErr {
     PyValueError::new_err(message.into())
 }
 
-fn condition(name: &str) -> PyResult<Condition> {
+pub(crate) fn condition(name: &str) -> PyResult<Condition> {
     Condition::by_name(name).map_err(|e| value_error(format!("condition: {e}")))
 }
 
-fn split(name: &str) -> PyResult<Split> {
+pub(crate) fn split(name: &str) -> PyResult<Split> {
     match name {
         "train" => Ok(Split::Train),
         "validation" => Ok(Split::Validation),
@@ -44,7 +44,7 @@ fn split(name: &str) -> PyResult<Split> {
     }
 }
 
-fn dataset(datasets: Datasets, split: Split) -> Dataset {
+pub(crate) fn dataset(datasets: Datasets, split: Split) -> Dataset {
     match split {
         Split::Train => datasets.train,
         Split::Validation => datasets.validation,
@@ -54,7 +54,7 @@ fn dataset(datasets: Datasets, split: Split) -> Dataset {
 
 /// `ask_likelihood` as a constant L, `(first epoch, L)` pieces, or a proficiency-driven
 /// `(low, high)` (`feedfreq_teacher::Proficiency`).
-fn schedule(
+pub(crate) fn schedule(
     constant: Option<f64>,
     pieces: Option<Vec<(u32, f64)>>,
     proficiency: Option<(f64, f64)>,
@@ -72,7 +72,7 @@ fn schedule(
     result.map_err(|e| value_error(format!("ask_likelihood: {e}")))
 }
 
-fn step_count(name: &str) -> PyResult<StepCount> {
+pub(crate) fn step_count(name: &str) -> PyResult<StepCount> {
     StepCount::ALL
         .into_iter()
         .find(|c| c.name() == name)
@@ -81,273 +81,6 @@ fn step_count(name: &str) -> PyResult<StepCount> {
                 "steps_max_counts `{name}`: allowed are \"executed\", \"kept\", \"undo-as-step\""
             ))
         })
-}
-
-/// How the episodes of the environment walk through the split's pairs.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum GoalOrder {
-    /// Pair 0, 1, …, n − 1, 0, …: the order the Rust trainer uses in every epoch.
-    Dataset,
-    /// A fresh permutation every epoch, drawn from stream [`streams::GOAL_ORDER`] of the seed.
-    Shuffled,
-}
-
-/// The reaching task of one condition with its teacher, stepped one action at a time.
-#[pyclass(module = "feedfreq._core")]
-struct Task {
-    condition: Condition,
-    schedule: Schedule,
-    teacher: Imperfection,
-    charge: StepCount,
-    data: Dataset,
-    order: GoalOrder,
-    interaction: Interaction,
-    order_rng: SeedRng,
-    permutation: Vec<usize>,
-    /// Episodes begun since the last seeded reset.
-    episodes: u64,
-    pair: usize,
-    epoch: u32,
-    cumulative_steps: u64,
-    /// Episodes of the current pass that reached their goal, and the last pass' share that
-    /// did not (what a proficiency schedule reads, as the Rust trainer's epochs give it).
-    pass_reached: u64,
-    last_train_failure_rate: Option<f64>,
-    state: Vec<f32>,
-}
-
-impl Task {
-    fn reseed(&mut self, seed: u64) {
-        self.interaction = Interaction::new(
-            self.condition.clone(),
-            self.schedule.clone(),
-            self.teacher,
-            self.charge,
-            seed,
-        );
-        self.order_rng = stream(seed, streams::GOAL_ORDER);
-        for (k, p) in self.permutation.iter_mut().enumerate() {
-            *p = k;
-        }
-        self.episodes = 0;
-        self.epoch = 0;
-        self.cumulative_steps = 0;
-        self.pass_reached = 0;
-        self.last_train_failure_rate = None;
-    }
-
-    fn observation<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        self.interaction.state(&mut self.state);
-        PyArray1::from_slice(py, &self.state)
-    }
-}
-
-#[pymethods]
-impl Task {
-    #[new]
-    #[pyo3(signature = (condition, ask_likelihood=None, pieces=None, dataset_seed=0, split="train",
-        error_rate=0.0, correction_budget=None, consultation_budget=None,
-        steps_max_counts="executed", goal_order="dataset", proficiency=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        condition: &str,
-        ask_likelihood: Option<f64>,
-        pieces: Option<Vec<(u32, f64)>>,
-        dataset_seed: u64,
-        split: &str,
-        error_rate: f64,
-        correction_budget: Option<u64>,
-        consultation_budget: Option<u64>,
-        steps_max_counts: &str,
-        goal_order: &str,
-        proficiency: Option<(f64, f64)>,
-    ) -> PyResult<Task> {
-        let cond = self::condition(condition)?;
-        let schedule = self::schedule(ask_likelihood, pieces, proficiency)?;
-        let teacher = Imperfection {
-            error_rate,
-            correction_budget,
-            consultation_budget,
-        };
-        teacher.check().map_err(value_error)?;
-        let charge = step_count(steps_max_counts)?;
-        let order = match goal_order {
-            "dataset" => GoalOrder::Dataset,
-            "shuffled" => GoalOrder::Shuffled,
-            _ => {
-                return Err(value_error(format!(
-                    "goal_order `{goal_order}`: allowed are \"dataset\", \"shuffled\""
-                )));
-            }
-        };
-        let data = dataset(Datasets::generate(&cond, dataset_seed), self::split(split)?);
-        let interaction = Interaction::new(cond.clone(), schedule.clone(), teacher, charge, 0);
-        let sd = interaction.env().state_dim();
-        Ok(Task {
-            permutation: (0..data.len()).collect(),
-            condition: cond,
-            schedule,
-            teacher,
-            charge,
-            data,
-            order,
-            interaction,
-            order_rng: stream(0, streams::GOAL_ORDER),
-            episodes: 0,
-            pair: 0,
-            epoch: 0,
-            cumulative_steps: 0,
-            pass_reached: 0,
-            last_train_failure_rate: None,
-            state: vec![0.0; sd],
-        })
-    }
-
-    /// Starts the next episode; with `seed`, first restarts the teacher's draws and the goal
-    /// order from that agent seed (the episode is then the first pair of the order).
-    #[pyo3(signature = (seed=None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> Bound<'py, PyArray1<f32>> {
-        if let Some(seed) = seed {
-            self.reseed(seed);
-        }
-        let n = self.data.len();
-        let within = (self.episodes % n as u64) as usize;
-        if within == 0 {
-            // A new pass over the pairs: the next epoch of the schedule. An episode left before
-            // its goal counts as one that missed it, as a truncated one does.
-            if self.epoch > 0 {
-                self.last_train_failure_rate = Some(1.0 - self.pass_reached as f64 / n as f64);
-            }
-            self.pass_reached = 0;
-            self.epoch += 1;
-            let consultations = self.interaction.feedback().totals().consultations;
-            self.interaction.begin_epoch(&Progress {
-                epoch: self.epoch,
-                cumulative_steps: self.cumulative_steps,
-                failure_rate: None,
-                train_failure_rate: self.last_train_failure_rate,
-                // The Python task has no validation set: its proficiency schedules read the
-                // training episodes.
-                validation_failure_rate: None,
-                consultations,
-            });
-            if self.order == GoalOrder::Shuffled {
-                // Fisher–Yates from 53-bit unit draws.
-                for i in (1..n).rev() {
-                    let j = (unit(&mut self.order_rng) * (i + 1) as f64) as usize;
-                    self.permutation.swap(i, j.min(i));
-                }
-            }
-        }
-        self.pair = self.permutation[within];
-        self.episodes += 1;
-        self.interaction
-            .reset(self.data.start(self.pair), self.data.goal(self.pair));
-        self.observation(py)
-    }
-
-    /// Executes `action` (float32, one per moving joint, each in [-1, 1]); returns
-    /// `(observation, reward, terminated, truncated, corrected, consulted)`.
-    #[allow(clippy::type_complexity)]
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        action: PyReadonlyArray1<'py, f32>,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, f32, bool, bool, bool, bool)> {
-        if self.episodes == 0 {
-            return Err(value_error("step before reset: call reset() first"));
-        }
-        let a = action
-            .as_slice()
-            .map_err(|e| value_error(format!("action: {e}")))?;
-        if a.len() != self.action_dim() {
-            return Err(value_error(format!(
-                "action: {} values, but {} has {} moving joints",
-                a.len(),
-                self.condition.name(),
-                self.action_dim()
-            )));
-        }
-        if let Some(i) = a.iter().position(|x| !(-1.0..=1.0).contains(x)) {
-            return Err(value_error(format!(
-                "action[{i}] = {}: allowed are finite values in [-1, 1] (one per joint, × π/10 rad; \
-                 gymnasium.wrappers.ClipAction clips)",
-                a[i]
-            )));
-        }
-        let s = self.interaction.step(a);
-        self.cumulative_steps += 1;
-        self.pass_reached += u64::from(s.reached);
-        let obs = self.observation(py);
-        Ok((
-            obs,
-            s.reward(),
-            s.reached,
-            s.truncated,
-            s.corrected,
-            s.verdict.is_some(),
-        ))
-    }
-
-    #[getter]
-    fn condition(&self) -> String {
-        self.condition.name().to_owned()
-    }
-    #[getter]
-    fn state_dim(&self) -> usize {
-        self.state.len()
-    }
-    #[getter]
-    fn action_dim(&self) -> usize {
-        self.interaction.env().action_dim()
-    }
-    #[getter]
-    fn steps_max(&self) -> u32 {
-        self.interaction.steps_max()
-    }
-    #[getter]
-    fn goal_radius(&self) -> f64 {
-        self.condition.goal_radius()
-    }
-    #[getter]
-    fn pairs(&self) -> usize {
-        self.data.len()
-    }
-    /// Index of the current episode's pair in the split.
-    #[getter]
-    fn pair(&self) -> usize {
-        self.pair
-    }
-    /// Passes over the split begun since the last seeded reset (the schedule's epoch).
-    #[getter]
-    fn epoch(&self) -> u32 {
-        self.epoch
-    }
-    #[getter]
-    fn ask_likelihood(&self) -> f64 {
-        self.interaction.feedback().ask_likelihood().value()
-    }
-    /// Tool point distance to the goal (metres).
-    #[getter]
-    fn distance(&self) -> f64 {
-        self.interaction.env().distance()
-    }
-    /// Actions executed since the last seeded reset (corrected ones included).
-    #[getter]
-    fn cumulative_steps(&self) -> u64 {
-        self.cumulative_steps
-    }
-    /// (consultations, corrections) over the whole run.
-    #[getter]
-    fn teacher_totals(&self) -> (u64, u64) {
-        let t = self.interaction.feedback().totals();
-        (t.consultations, t.mistakes)
-    }
-    /// The current joint angles (radians).
-    #[getter]
-    fn joints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.interaction.env().joints())
-    }
 }
 
 /// The paper's greedy test protocol on `split` of the condition's datasets. `policy` maps a
@@ -482,7 +215,8 @@ fn iqm(x: Vec<f64>) -> PyResult<f64> {
     Ok(stats::aggregate::iqm(&x))
 }
 
-/// P(X < Y) + ½ P(X = Y) for lower-is-better scores (see `feedfreq-stats`).
+/// P(X > Y) + ½ P(X = Y) (see `feedfreq-stats`): with lower-is-better scores, how likely a
+/// draw of `y` beats one of `x`.
 #[pyfunction]
 fn probability_of_improvement(x: Vec<f64>, y: Vec<f64>) -> PyResult<f64> {
     checked(&x, "x")?;
@@ -731,7 +465,8 @@ fn condition_facts(name: &str) -> PyResult<(usize, usize, usize, f64, usize)> {
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<Task>()?;
+    m.add_class::<task::Task>()?;
+    m.add_class::<vector::VecTask>()?;
     m.add_class::<ActorPolicy>()?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(rank_sum, m)?)?;
@@ -749,5 +484,19 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot_tasks, m)?)?;
     register_embedded_robots()?;
     m.add("NUMERICS_VERSION", NUMERICS_VERSION)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    let colours = pyo3::types::PyDict::new(m.py());
+    for (name, rgb) in [
+        ("background", render::BACKGROUND),
+        ("divider", render::DIVIDER),
+        ("goal", render::GOAL),
+        ("link", render::LINK),
+        ("joint", render::JOINT),
+        ("tool", render::TOOL),
+    ] {
+        colours.set_item(name, (rgb[0], rgb[1], rgb[2]))?;
+    }
+    m.add("RENDER_COLOURS", colours)?;
+    m.add("RENDER_SIZE", render::SIZE)?;
     Ok(())
 }

@@ -165,7 +165,7 @@ def test_bad_arguments_raise_a_value_error_naming_them(kwargs, names):
         ([math.nan, 0.0], ["action[0]", "finite", "[-1, 1]"]),
         ([0.0, math.inf], ["action[1]", "finite"]),
         ([0.0, 1.5], ["action[1]", "[-1, 1]"]),
-        (["a", "b"], ["could not convert"]),
+        (["a", "b"], ["action", "dtype"]),
     ],
 )
 def test_bad_actions_raise_a_value_error(action, names):

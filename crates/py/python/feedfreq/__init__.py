@@ -7,15 +7,20 @@ faces bit for bit the task, teacher and evaluation a Rust CACLA agent faces::
     import gymnasium as gym, feedfreq
     env = gym.make("feedfreq/Reaching-kuka2-v0", ask_likelihood=0.5)
     obs, info = env.reset(seed=1)
+    envs = gym.make_vec("feedfreq/Reaching-kuka2-v0", num_envs=16)   # 16 copies, stepped in Rust
 
 Importing the package registers the environments (see ``feedfreq.envs``).
 """
 
 from . import _core, stats
 from ._core import NUMERICS_VERSION, ActorPolicy
-from .envs import CONDITIONS, ReachingEnv, Schedule, register_environments, register_robots
+from .envs import CONDITIONS, ReachingEnv, ReachingVectorEnv, ResetNeeded, Schedule, register_environments, register_robots
 from .evaluation import Evaluation, evaluate
 from .runs import load_runs
+
+#: The package's version: the extension crate's (crates/py/Cargo.toml), which pyproject.toml's
+#: equals (a test holds them together).
+__version__: str = _core.__version__
 
 __all__ = [
     "ActorPolicy",
@@ -23,12 +28,15 @@ __all__ = [
     "Evaluation",
     "NUMERICS_VERSION",
     "ReachingEnv",
+    "ReachingVectorEnv",
+    "ResetNeeded",
     "Schedule",
     "evaluate",
     "load_runs",
     "register_environments",
     "register_robots",
     "stats",
+    "__version__",
 ]
 
 register_environments()
