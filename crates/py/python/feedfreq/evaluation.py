@@ -8,7 +8,7 @@ times. Actions are clipped to [-1, 1], as the paper's greedy policy clip(mu(s)) 
 
 from __future__ import annotations
 
-from typing import Callable, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
@@ -25,7 +25,7 @@ class Evaluation(NamedTuple):
 
 def evaluate(
     condition: str,
-    policy: Callable,
+    policy: Callable[[np.ndarray], Any],
     split: str = "test",
     dataset_seed: int = 0,
     batched: bool = False,

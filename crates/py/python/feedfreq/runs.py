@@ -5,11 +5,12 @@ from __future__ import annotations
 
 import io
 import os
+from typing import Any, Union
 
 from . import _core
 
 
-def load_runs(path):
+def load_runs(path: Union[str, "os.PathLike[str]"]) -> Any:
     """The runs of a results folder (e.g. ``results/fig-nao2/paper``) or of a run-archive batch
     (``archive/<spec>/<scale>-<n>.columns.gz``) as a DataFrame.
 

@@ -4,9 +4,10 @@ SciPy, statsmodels and rliable). Lower scores are better (failure rates)."""
 from __future__ import annotations
 
 import json
-from typing import Dict, List, Mapping, NamedTuple, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 
@@ -22,29 +23,29 @@ class Interval(NamedTuple):
     high: float
 
 
-def _sample(x, name: str) -> List[float]:
+def _sample(x: npt.ArrayLike, name: str) -> List[float]:
     a = np.asarray(x, dtype=np.float64)
     if a.ndim != 1:
         raise ValueError(f"{name}: a one-dimensional sample, got shape {a.shape}")
-    return a.tolist()
+    return [float(v) for v in a]
 
 
-def rank_sum(x, y) -> TestResult:
+def rank_sum(x: npt.ArrayLike, y: npt.ArrayLike) -> TestResult:
     """The Wilcoxon rank-sum test of the paper, as ``scipy.stats.ranksums(x, y)``."""
     return TestResult(*_core.rank_sum(_sample(x, "x"), _sample(y, "y")))
 
 
-def mann_whitney_u(x, y) -> TestResult:
+def mann_whitney_u(x: npt.ArrayLike, y: npt.ArrayLike) -> TestResult:
     """``scipy.stats.mannwhitneyu(x, y)`` with its defaults (two-sided, auto method)."""
     return TestResult(*_core.mann_whitney_u(_sample(x, "x"), _sample(y, "y")))
 
 
-def iqm(x) -> float:
+def iqm(x: npt.ArrayLike) -> float:
     """Interquartile mean (rliable's ``aggregate_iqm``)."""
     return _core.iqm(_sample(x, "x"))
 
 
-def probability_of_improvement(x, y) -> float:
+def probability_of_improvement(x: npt.ArrayLike, y: npt.ArrayLike) -> float:
     """P(X > Y) + P(X = Y)/2 for one draw X of ``x`` and one Y of ``y`` (rliable's
     ``probability_of_improvement``, = U of x / (n m) of the Mann-Whitney test). Scores here are
     failure rates, lower is better, so this is how likely an agent of ``y`` beats one of ``x``:
@@ -52,17 +53,17 @@ def probability_of_improvement(x, y) -> float:
     return _core.probability_of_improvement(_sample(x, "x"), _sample(y, "y"))
 
 
-def holm(p) -> np.ndarray:
+def holm(p: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Holm-adjusted p-values (statsmodels ``multipletests(method="holm")``)."""
-    return np.asarray(_core.holm(_sample(p, "p")))
+    return np.asarray(_core.holm(_sample(p, "p")), dtype=np.float64)
 
 
-def benjamini_hochberg(p) -> np.ndarray:
+def benjamini_hochberg(p: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Benjamini-Hochberg-adjusted p-values (statsmodels ``method="fdr_bh"``)."""
-    return np.asarray(_core.benjamini_hochberg(_sample(p, "p")))
+    return np.asarray(_core.benjamini_hochberg(_sample(p, "p")), dtype=np.float64)
 
 
-def bootstrap(statistic: str, x, y, resamples: int = 2000, seed: int = 0, level: float = 0.95) -> Interval:
+def bootstrap(statistic: str, x: npt.ArrayLike, y: npt.ArrayLike, resamples: int = 2000, seed: int = 0, level: float = 0.95) -> Interval:
     """Percentile bootstrap interval (stratified by sample, as rliable's) of ``statistic``:
     "difference_of_means", "difference_of_iqms" or "probability_of_improvement"."""
     return Interval(*_core.bootstrap(statistic, _sample(x, "x"), _sample(y, "y"), int(resamples), int(seed), float(level)))
@@ -71,7 +72,7 @@ def bootstrap(statistic: str, x, y, resamples: int = 2000, seed: int = 0, level:
 Curves = Sequence[Tuple[Sequence[float], Sequence[float]]]
 
 
-def _curves(label: str, curves) -> List[Tuple[List[float], List[float]]]:
+def _curves(label: str, curves: Any) -> List[Tuple[List[float], List[float]]]:
     if isinstance(curves, tuple) and len(curves) == 2 and np.ndim(curves[0]) == 2:
         steps, rates = (np.asarray(c, dtype=np.float64) for c in curves)
         if steps.shape != rates.shape:
@@ -87,14 +88,14 @@ def _curves(label: str, curves) -> List[Tuple[List[float], List[float]]]:
     return out
 
 
-def _schedule_order(label: str):
+def _schedule_order(label: str) -> Tuple[int, float, str]:
     try:
         return (0, float(label), label)
     except ValueError:
         return (1, 0.0, label)
 
 
-def curves_of(runs, condition=None) -> Dict[str, List[Tuple[List[float], List[float]]]]:
+def curves_of(runs: Any, condition: Optional[str] = None) -> Dict[str, List[Tuple[List[float], List[float]]]]:
     """The learning curves of a ``load_runs`` DataFrame, built as the command line's analysis
     builds them (``feedfreq_stats::learning_curve``): per schedule (fixed L in increasing order,
     then named schedules) each seed's ``(cumulative steps, failure rates)`` from epoch 1 on.
@@ -129,7 +130,9 @@ def curves_of(runs, condition=None) -> Dict[str, List[Tuple[List[float], List[fl
     return out
 
 
-def thresholded(curves, baseline: str = "0", thresholds: Sequence[float] = (0.1,), condition=None) -> List[Dict]:
+def thresholded(
+    curves: Any, baseline: str = "0", thresholds: Sequence[float] = (0.1,), condition: Optional[str] = None
+) -> List[Dict[str, Any]]:
     """The paper's time-thresholded comparison of learning curves (Methods, "Performance
     Metrics"; Table 3). ``curves`` maps a group label (an L, say "0.5") to its agents' curves,
     each ``(cumulative steps, failure rates)``, or to a pair of ``(agents, evaluations)``
