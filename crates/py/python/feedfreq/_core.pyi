@@ -1,9 +1,33 @@
 """Type stubs of ``feedfreq._core``, the Rust extension (crates/py/src)."""
 
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "Task",
+    "VecTask",
+    "ActorPolicy",
+    "evaluate",
+    "rank_sum",
+    "mann_whitney_u",
+    "iqm",
+    "probability_of_improvement",
+    "holm",
+    "benjamini_hochberg",
+    "bootstrap",
+    "thresholded",
+    "runs_csv_of",
+    "base_conditions",
+    "condition_facts",
+    "register_robots",
+    "robot_tasks",
+    "NUMERICS_VERSION",
+    "__version__",
+    "RENDER_COLOURS",
+    "RENDER_SIZE",
+]
 
 NUMERICS_VERSION: int
 __version__: str
@@ -12,12 +36,13 @@ RENDER_SIZE: Tuple[int, int]
 #: RGB of what a picture shows: "background", "divider", "goal", "link", "joint", "tool".
 RENDER_COLOURS: Dict[str, Tuple[int, int, int]]
 
-F32 = npt.NDArray[np.float32]
-F64 = npt.NDArray[np.float64]
+_F32 = npt.NDArray[np.float32]
+_F64 = npt.NDArray[np.float64]
 
+@final
 class Task:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         condition: str,
         ask_likelihood: Optional[float] = None,
         pieces: Optional[Sequence[Tuple[int, float]]] = None,
@@ -29,9 +54,9 @@ class Task:
         steps_max_counts: str = "executed",
         goal_order: str = "dataset",
         proficiency: Optional[Tuple[float, float]] = None,
-    ) -> None: ...
-    def reset(self, seed: Optional[int] = None, first_pair: Optional[int] = None) -> F32: ...
-    def step(self, action: F32) -> Tuple[F32, float, bool, bool, bool, bool]: ...
+    ) -> "Task": ...
+    def reset(self, seed: Optional[int] = None, first_pair: Optional[int] = None) -> _F32: ...
+    def step(self, action: _F32) -> Tuple[_F32, float, bool, bool, bool, bool]: ...
     def render(self) -> npt.NDArray[np.uint8]: ...
     def __copy__(self) -> "Task": ...
     def __deepcopy__(self, memo: Any) -> "Task": ...
@@ -69,13 +94,14 @@ class Task:
     @property
     def teacher_totals(self) -> Tuple[int, int]: ...
     @property
-    def joints(self) -> F64: ...
+    def joints(self) -> _F64: ...
     @property
-    def goal(self) -> F64: ...
+    def goal(self) -> _F64: ...
 
+@final
 class VecTask:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         condition: str,
         num_envs: int,
         ask_likelihood: Optional[float] = None,
@@ -89,14 +115,14 @@ class VecTask:
         goal_order: str = "dataset",
         proficiency: Optional[Tuple[float, float]] = None,
         max_episode_steps: Optional[int] = None,
-    ) -> None: ...
+    ) -> "VecTask": ...
     def reset(self, seeds: Sequence[Optional[int]], first_pairs: Sequence[Optional[int]]) -> None: ...
-    def step(self, actions: F32) -> None: ...
+    def step(self, actions: _F32) -> None: ...
     def render(self, index: int) -> npt.NDArray[np.uint8]: ...
     @property
-    def observations(self) -> F32: ...
+    def observations(self) -> _F32: ...
     @property
-    def rewards(self) -> F64: ...
+    def rewards(self) -> _F64: ...
     @property
     def flags(self) -> npt.NDArray[np.bool_]: ...
     @property
@@ -132,16 +158,17 @@ class VecTask:
     @property
     def distance(self) -> List[float]: ...
 
+@final
 class ActorPolicy:
-    def __init__(self, path: str) -> None: ...
+    def __new__(cls, path: str) -> "ActorPolicy": ...
     @property
     def inputs(self) -> int: ...
     @property
     def outputs(self) -> int: ...
-    def __call__(self, states: F32) -> F32: ...
+    def __call__(self, states: _F32) -> _F32: ...
 
 def evaluate(
-    condition: str, policy: Callable[[F32], Any], split: str = "test", dataset_seed: int = 0
+    condition: str, policy: Callable[[_F32], Any], split: str = "test", dataset_seed: int = 0
 ) -> Tuple[float, float, float]: ...
 def rank_sum(x: Sequence[float], y: Sequence[float]) -> Tuple[float, float]: ...
 def mann_whitney_u(x: Sequence[float], y: Sequence[float]) -> Tuple[float, float]: ...
