@@ -156,9 +156,9 @@ impl KukaIiwa14 {
     ///
     /// The rotations that do not depend on `q` — each joint's `Rx(α)`, and `Rz(0)` of a joint at
     /// +0.0 (the held joints of the 2 and 4 DoF conditions) — are the same matrices as
-    /// `DMat3::from_rotation_x(α)` and `DMat3::from_rotation_z(0.0)` build, computed once
-    /// ([`kuka_rotations`]): the result has the bits of building them on every call, at a
-    /// fraction of the sines and cosines.
+    /// `DMat3::from_rotation_x(α)` and `DMat3::from_rotation_z(0.0)` build, computed once per
+    /// process: the result has the bits of building them on every call, at a fraction of the
+    /// sines and cosines.
     pub fn position(&self, q: &[f64; 7]) -> DVec3 {
         let fixed = kuka_rotations();
         let mut rot = DMat3::IDENTITY;
