@@ -1,13 +1,16 @@
 //! N copies of one reaching task stepped in one call: the Rust side of
 //! `feedfreq.envs.ReachingVectorEnv`. Each copy is an [`Episodes`], exactly what one
 //! [`crate::task::Task`] steps, so copy i faces bit for bit what a single environment with the
-//! same seed, first pair and actions faces. Outputs are written into arrays allocated once
-//! (`observations`, `rewards`, `flags`); a step allocates nothing.
+//! same seed, first pair and actions faces. A step writes into buffers allocated once and
+//! allocates nothing but the arrays it returns.
 
 use crate::task::{Args, Config, Episodes, args_from, bad_action};
 use crate::value_error;
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::ndarray::ArrayView2;
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods, ToPyArray};
+use pyo3::intern;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::sync::Arc;
 
 /// Rows of `flags`.
@@ -30,12 +33,36 @@ pub(crate) struct VecTask {
     max_episode_steps: Option<u32>,
     /// The actions of the step under way, copied out of the caller's array.
     actions: Vec<f32>,
-    observations: Py<PyArray2<f32>>,
-    rewards: Py<PyArray1<f64>>,
-    flags: Py<PyArray2<bool>>,
+    /// (num_envs, state_dim), row-major.
+    observations: Vec<f32>,
+    rewards: Vec<f64>,
+    /// (FLAG_ROWS, num_envs), row-major.
+    flags: Vec<bool>,
 }
 
+/// What a step returns: observations, rewards, terminated, truncated, info.
+type StepOutput<'py> = (
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyDict>,
+);
+
 impl VecTask {
+    /// A fresh array of the observations.
+    fn observation_array<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let shape = (self.copies.len(), self.cfg.state_dim());
+        let view = ArrayView2::from_shape(shape, &self.observations)
+            .map_err(|e| value_error(e.to_string()))?;
+        Ok(view.to_pyarray(py))
+    }
+
+    fn flag_array<'py>(&self, py: Python<'py>, row: usize) -> Bound<'py, PyArray1<bool>> {
+        let n = self.copies.len();
+        PyArray1::from_slice(py, &self.flags[row * n..][..n])
+    }
+
     fn check_copy(&self, i: usize) -> PyResult<()> {
         if i < self.copies.len() {
             Ok(())
@@ -56,7 +83,6 @@ impl VecTask {
         steps_max_counts="executed", goal_order="dataset", proficiency=None, max_episode_steps=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        py: Python<'_>,
         condition: &str,
         num_envs: usize,
         ask_likelihood: Option<f64>,
@@ -99,21 +125,21 @@ impl VecTask {
             autoreset: vec![false; num_envs],
             max_episode_steps,
             actions: vec![0.0; num_envs * cfg.action_dim()],
-            observations: PyArray2::zeros(py, [num_envs, sd], false).unbind(),
-            rewards: PyArray1::zeros(py, num_envs, false).unbind(),
-            flags: PyArray2::zeros(py, [FLAG_ROWS, num_envs], false).unbind(),
+            observations: vec![0.0; num_envs * sd],
+            rewards: vec![0.0; num_envs],
+            flags: vec![false; FLAG_ROWS * num_envs],
             cfg,
         })
     }
 
     /// Starts the next episode of every copy; copy i is first reseeded from `seeds[i]` (when
     /// not None), its goal order then beginning at `first_pairs[i]` (0 when None).
-    fn reset(
+    fn reset<'py>(
         &mut self,
-        py: Python<'_>,
+        py: Python<'py>,
         seeds: Vec<Option<u64>>,
         first_pairs: Vec<Option<usize>>,
-    ) -> PyResult<()> {
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let n = self.copies.len();
         if seeds.len() != n || first_pairs.len() != n {
             return Err(value_error(format!(
@@ -141,25 +167,29 @@ impl VecTask {
             }
             ep.begin(&self.cfg);
         }
-        let obs = self.observations.bind(py);
-        let mut obs = obs.readwrite();
-        let obs = obs.as_slice_mut().expect("owned, contiguous");
         let sd = self.cfg.state_dim();
-        for (ep, row) in self.copies.iter().zip(obs.chunks_exact_mut(sd)) {
+        for (ep, row) in self
+            .copies
+            .iter()
+            .zip(self.observations.chunks_exact_mut(sd))
+        {
             ep.interaction.state(row);
         }
         self.autoreset.iter_mut().for_each(|a| *a = false);
-        let rewards = self.rewards.bind(py);
-        rewards.readwrite().as_slice_mut().expect("owned").fill(0.0);
-        let flags = self.flags.bind(py);
-        flags.readwrite().as_slice_mut().expect("owned").fill(false);
-        Ok(())
+        self.rewards.fill(0.0);
+        self.flags.fill(false);
+        self.observation_array(py)
     }
 
     /// Executes `actions` (float32, one row per copy); a copy whose episode ended at the last
     /// step is reset instead (its action unused, reward 0, every flag False, `stepped` False).
-    /// Writes `observations`, `rewards` and `flags`.
-    fn step(&mut self, py: Python<'_>, actions: &Bound<'_, PyAny>) -> PyResult<()> {
+    /// Returns fresh arrays: observations, rewards, terminated, truncated, and the info dict of
+    /// `corrected`, `consulted` and their masks `_corrected`, `_consulted` (the `stepped` row).
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+    ) -> PyResult<StepOutput<'py>> {
         let (n, ad, sd) = (
             self.copies.len(),
             self.cfg.action_dim(),
@@ -203,15 +233,7 @@ impl VecTask {
                 return Err(bad_action(&format!("actions[{i}, {j}]"), row[j]));
             }
         }
-        let obs = self.observations.bind(py);
-        let mut obs = obs.readwrite();
-        let obs = obs.as_slice_mut().expect("owned, contiguous");
-        let rewards = self.rewards.bind(py);
-        let mut rewards = rewards.readwrite();
-        let rewards = rewards.as_slice_mut().expect("owned");
-        let flags = self.flags.bind(py);
-        let mut flags = flags.readwrite();
-        let flags = flags.as_slice_mut().expect("owned");
+        let (obs, rewards, flags) = (&mut self.observations, &mut self.rewards, &mut self.flags);
         let limit = self.max_episode_steps;
         for (i, (ep, action)) in self.copies.iter_mut().zip(a.chunks_exact(ad)).enumerate() {
             let row = &mut obs[i * sd..][..sd];
@@ -236,7 +258,19 @@ impl VecTask {
             }
             ep.interaction.state(row);
         }
-        Ok(())
+        let info = PyDict::new(py);
+        let stepped = self.flag_array(py, STEPPED);
+        info.set_item(intern!(py, "corrected"), self.flag_array(py, CORRECTED))?;
+        info.set_item(intern!(py, "consulted"), self.flag_array(py, CONSULTED))?;
+        info.set_item(intern!(py, "_corrected"), &stepped)?;
+        info.set_item(intern!(py, "_consulted"), stepped)?;
+        Ok((
+            self.observation_array(py)?,
+            PyArray1::from_slice(py, &self.rewards),
+            self.flag_array(py, TERMINATED),
+            self.flag_array(py, TRUNCATED),
+            info,
+        ))
     }
 
     /// The picture of copy `index` (see `Task.render`).
@@ -245,21 +279,6 @@ impl VecTask {
         self.copies[index].render(py, &self.cfg)
     }
 
-    /// The observation buffer (num_envs, state_dim), rewritten by every reset and step.
-    #[getter]
-    fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
-        self.observations.bind(py).clone()
-    }
-    /// The reward buffer (num_envs,).
-    #[getter]
-    fn rewards<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.rewards.bind(py).clone()
-    }
-    /// The flag buffer (5, num_envs): terminated, truncated, corrected, consulted, stepped.
-    #[getter]
-    fn flags<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
-        self.flags.bind(py).clone()
-    }
     #[getter]
     fn num_envs(&self) -> usize {
         self.copies.len()

@@ -180,17 +180,16 @@ def test_bad_construction_and_step_before_reset():
         ReachingVectorEnv(2).step(np.zeros((2, 2), dtype=np.float32))
 
 
-def test_copy_false_returns_the_live_buffers_and_copy_true_does_not():
-    envs = make_vec("kuka2", 2, copy=False)
-    obs, _ = envs.reset(seed=0)
-    before = obs.copy()
-    after = envs.step(np.full((2, 2), 0.5, dtype=np.float32))[0]
-    assert after is obs and not np.array_equal(before, obs)
+def test_every_step_returns_new_arrays():
     envs = make_vec("kuka2", 2)
     obs, _ = envs.reset(seed=0)
     kept = obs.copy()
-    envs.step(np.full((2, 2), 0.5, dtype=np.float32))
+    first = envs.step(np.full((2, 2), 0.5, dtype=np.float32))
+    second = envs.step(np.full((2, 2), 0.5, dtype=np.float32))
     assert np.array_equal(obs, kept)
+    for a, b in zip(first[:4], second[:4]):
+        assert not np.shares_memory(a, b)
+    assert not np.shares_memory(first[4]["corrected"], second[4]["corrected"])
 
 
 def test_the_vector_env_renders_one_picture_per_copy():

@@ -326,7 +326,6 @@ class ReachingVectorEnv(VectorEnv):
         goal_order: str = "dataset",
         max_episode_steps: Optional[int] = None,
         render_mode: Optional[str] = None,
-        copy: bool = True,
     ):
         self._spec: Optional[EnvSpec] = None
         if isinstance(num_envs, (bool, np.bool_)) or not isinstance(num_envs, (int, np.integer)) or not 1 <= num_envs <= 2**20:
@@ -342,16 +341,13 @@ class ReachingVectorEnv(VectorEnv):
         self.render_mode = _render_mode(render_mode)
         self.num_envs = int(num_envs)
         self.condition = self._core.condition
-        self._copy = bool(copy)
+        self._step = self._core.step
         low, high = (np.asarray(b, dtype=np.float32) for b in self._core.observation_bounds)
         self.single_observation_space = spaces.Box(low, high, (self._core.state_dim,), np.float32)
         self.single_action_space = spaces.Box(-1.0, 1.0, (self._core.action_dim,), np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._action_shape = (self.num_envs, self._core.action_dim)
-        self._observations = self._core.observations
-        self._rewards = self._core.rewards
-        self._flags = self._core.flags
         self._seeded = False
 
     @property
@@ -415,24 +411,17 @@ class ReachingVectorEnv(VectorEnv):
                 raise ValueError("options['first_pair']: takes effect where a copy's goal order starts again; pass seed too")
         else:
             first = [None if s is None else k for s, k in zip(seeds, self.first_pairs())]
-        self._core.reset(seeds, first)
-        obs = self._observations.copy() if self._copy else self._observations
-        return obs, {}
+        return self._core.reset(seeds, first), {}
 
     def step(self, actions: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         """Steps every copy (next-step autoreset: a copy whose episode ended at the last step
         is reset instead, its action unused). ``info``: ``corrected`` and ``consulted`` (bool,
         one per copy) and their masks ``_corrected``, ``_consulted`` (False where a copy was
-        reset instead of stepped)."""
+        reset instead of stepped). The arrays are new ones every step."""
         a = actions
         if type(a) is not np.ndarray or a.dtype is not _FLOAT32:
             a = _float32(actions, self._action_shape, "actions", f"one row per copy, one value per moving joint of {self.condition}")
-        self._core.step(a)
-        if self._copy:
-            obs, rewards, f = self._observations.copy(), self._rewards.copy(), self._flags.copy()
-        else:
-            obs, rewards, f = self._observations, self._rewards, self._flags
-        return obs, rewards, f[0], f[1], {"corrected": f[2], "consulted": f[3], "_corrected": f[4], "_consulted": f[4]}
+        return self._step(a)
 
     def render(self) -> Optional[Tuple[np.ndarray, ...]]:
         """With ``render_mode="rgb_array"``: one picture per copy (see ``ReachingEnv.render``)."""
