@@ -3,8 +3,9 @@
 
 Both step N copies of one condition with the same pre-drawn random actions (next-step
 autoreset, the teacher consulted at L); a measurement runs for ``--seconds`` and the two
-alternate ``--repeats`` times, each reporting its median. An env step is one copy's step, so a
-vector step of N copies counts N.
+alternate ``--repeats`` times. Each reports its best run (on a shared host other work only ever
+slows a run down, so the best is the closest to the code's own speed) and its median. An env
+step is one copy's step, so a vector step of N copies counts N.
 
     pip install ./crates/py                              # the release build
     python examples/python/bench_vector_env.py           # 16 kuka2 copies, L = 0.5
@@ -47,7 +48,7 @@ def main() -> None:
     parser.add_argument("--num-envs", type=int, default=16)
     parser.add_argument("--ask-likelihood", type=float, default=0.5)
     parser.add_argument("--seconds", type=float, default=3.0, help="per measurement")
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--smoke", action="store_true", help="a tiny run (CI): 0.1 s, one repeat")
     args = parser.parse_args()
     if args.smoke:
@@ -65,15 +66,17 @@ def main() -> None:
     for _ in range(args.repeats):
         results["native"].append(steps_per_second(native, actions, args.seconds))
         results["sync"].append(steps_per_second(sync, actions, args.seconds))
-    a, b = statistics.median(results["native"]), statistics.median(results["sync"])
     print(
         f"{args.num_envs} copies of {args.condition} at L = {args.ask_likelihood}, one core, "
-        f"median of {args.repeats} runs of {args.seconds:g} s each (feedfreq {feedfreq.__version__})"
+        f"{args.repeats} runs of {args.seconds:g} s each (feedfreq {feedfreq.__version__})"
     )
-    print(f"  native vector env (vector_entry_point): {a:12,.0f} env steps/s")
-    print(f"  gymnasium SyncVectorEnv:                {b:12,.0f} env steps/s")
-    print(f"  ratio:                                  {a / b:12.1f}x")
-
+    print(f"  {'env steps/s':40} {'best':>12} {'median':>12}")
+    for label, key in (("native vector env (vector_entry_point)", "native"), ("gymnasium SyncVectorEnv", "sync")):
+        runs = results[key]
+        print(f"  {label:40} {max(runs):12,.0f} {statistics.median(runs):12,.0f}")
+    best = max(results["native"]) / max(results["sync"])
+    median = statistics.median(results["native"]) / statistics.median(results["sync"])
+    print(f"  {'ratio':40} {best:11.1f}x {median:11.1f}x")
 
 if __name__ == "__main__":
     main()
