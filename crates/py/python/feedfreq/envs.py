@@ -33,10 +33,10 @@ is then bit for bit ``ReachingEnv`` reset with ``seed=s + i, options={"first_pai
 first_pairs()[i]}`` and given the same actions.
 
 Rendering: ``render_mode="rgb_array"`` draws the arm and the goal zone, projected onto the x-z and
-x-y planes of the base frame, as a uint8 (240, 480, 3) image. Environments pickle and deep-copy
-with their whole state (the teacher's and the goal order's draws included). Bad input raises
-``ValueError`` naming the argument: seeds and budgets outside [0, 2**64), actions of a wrong
-dtype, shape or value, unknown reset options, and a step after the episode ended
+x-y planes of the base frame, as a uint8 (240, 480, 3) image. ``ReachingEnv`` pickles and
+deep-copies with its whole state (the teacher's and the goal order's draws included). Bad input
+raises ``ValueError`` naming the argument: seeds and budgets outside [0, 2**64), actions of a
+wrong dtype, shape or value, unknown reset options, and a step after the episode ended
 (``ResetNeeded``, also a ``RuntimeError``).
 """
 
