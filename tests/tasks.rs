@@ -134,3 +134,57 @@ fn a_tasks_spec_without_an_early_threshold_for_listed_thresholds_is_refused() {
         "{err}"
     );
 }
+
+/// The committed prediction is what the archived complexity runs give, and its commit precedes
+/// every archived batch of its sweep; an edited copy of it is refused.
+#[test]
+fn the_prediction_is_the_archives_and_an_edited_one_is_refused() {
+    let scratch = Scratch::new("predict");
+    let results = scratch.path().join("results");
+    crate::common::run_ok(
+        crate::common::xtask()
+            .args(["predict", "--check", "--results"])
+            .arg(&results),
+    );
+    let root = crate::common::root();
+    let stage = scratch.path().join("stage");
+    std::fs::create_dir_all(&stage).unwrap();
+    for f in ["complexity.toml", "sweep.toml"] {
+        std::fs::copy(root.join("experiments/tasks").join(f), stage.join(f)).unwrap();
+    }
+    let committed =
+        std::fs::read_to_string(root.join("experiments/tasks/predictions.toml")).unwrap();
+    let first = committed
+        .lines()
+        .find(|l| l.starts_with("ask_likelihood = "))
+        .unwrap();
+    let edited = committed.replacen(first, "ask_likelihood = 0.99", 1);
+    assert_ne!(edited, committed);
+    std::fs::write(stage.join("predictions.toml"), edited).unwrap();
+    let out = crate::common::xtask()
+        .args(["predict", "--check", "--stage"])
+        .arg(&stage)
+        .arg("--results")
+        .arg(&results)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("is not what the archived complexity runs give"),
+        "{err}"
+    );
+    // Without --check, an existing file that differs is not rewritten either.
+    let out = crate::common::xtask()
+        .args(["predict", "--stage"])
+        .arg(&stage)
+        .arg("--results")
+        .arg(&results)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("is never edited"),
+        "{err}"
+    );
+}

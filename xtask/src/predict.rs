@@ -195,6 +195,25 @@ pub fn run(args: &PredictArgs) -> Result<()> {
     };
     for stage in &stages {
         let root = paths::root();
+        if args.check && !root.join(&stage.predictions).is_file() {
+            // A stage not predicted yet is in order as long as none of its sweep is archived.
+            let name = sweep_name(&root.join(&stage.sweep))?;
+            let dir = root.join("archive").join(&name);
+            if dir.is_dir() && std::fs::read_dir(&dir)?.next().is_some() {
+                bail!(
+                    "{} holds runs of {}, but {} does not exist: a sweep is archived only after \
+                     its prediction is committed",
+                    dir.display(),
+                    stage.sweep,
+                    stage.predictions
+                );
+            }
+            eprintln!(
+                "{}: not predicted yet, and none of its sweep is archived",
+                stage.predictions
+            );
+            continue;
+        }
         let complexity = Spec::load(&root.join(&stage.complexity), Scale::Paper, &root)?;
         let sweep = Spec::load(&root.join(&stage.sweep), Scale::Paper, &root)?;
         let archived = format!("archive/{}", sweep.name);
@@ -245,6 +264,21 @@ pub fn run(args: &PredictArgs) -> Result<()> {
         print!("{text}");
     }
     Ok(())
+}
+
+/// The `name` of a spec file, read without resolving it (its conditions' sets may not exist
+/// yet).
+fn sweep_name(path: &Path) -> Result<String> {
+    #[derive(serde::Deserialize)]
+    struct Named {
+        name: String,
+    }
+    let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
+    let named: Named = toml::from_str::<toml::Value>(&text)
+        .ok()
+        .and_then(|v| v.try_into().ok())
+        .with_context(|| format!("{}: no `name`", path.display()))?;
+    Ok(named.name)
 }
 
 /// Where git history is there: the commit that first added the prediction file is an ancestor
