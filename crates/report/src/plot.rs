@@ -1213,6 +1213,47 @@ pub fn effect_by_teacher(
     root.present().map_err(&e)
 }
 
+/// A chart with one column per task (labels turned upright) and `y` on the vertical axis,
+/// drawn on `root` with its mesh: the frame both figures across tasks share.
+fn tasks_chart<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    caption: &str,
+    labels: &'a [String],
+    y: std::ops::Range<f64>,
+    y_desc: &str,
+) -> Result<
+    ChartContext<
+        'a,
+        SVGBackend<'b>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    String,
+> {
+    let e = |x: DrawingAreaErrorKind<std::io::Error>| x.to_string();
+    let n = labels.len().max(1);
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 18))
+        .margin(15)
+        .x_label_area_size(90)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-0.5f64..n as f64 - 0.5, y)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("task")
+        .y_desc(y_desc)
+        .x_labels(n)
+        .x_label_formatter(&|x| category_label(labels, *x))
+        .x_label_style(
+            ("sans-serif", 13)
+                .into_font()
+                .transform(FontTransform::Rotate90),
+        )
+        .draw()
+        .map_err(e)?;
+    Ok(chart)
+}
+
 /// Across tasks (the paper's Figure 10 over every task): per task, the relative task complexity
 /// of its best early L (filled circle: inside the complexity band, open: outside) and of each L
 /// significantly detrimental there (red crosses), over the band (shaded).
@@ -1226,29 +1267,14 @@ pub fn tasks_complexity(
     root.fill(&WHITE).map_err(&e)?;
     let n = labels.len().max(1);
     let [lo, hi] = crate::paper::COMPLEXITY_BAND;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "Relative task complexity of the best early L (circles) and detrimental L (crosses)",
-            ("sans-serif", 20),
-        )
-        .margin(15)
-        .x_label_area_size(90)
-        .y_label_area_size(60)
-        .build_cartesian_2d(-0.5f64..n as f64 - 0.5, 0.0f64..1.05)
-        .map_err(&e)?;
-    chart
-        .configure_mesh()
-        .x_desc("task")
-        .y_desc("training-set failure rate relative to L = 0")
-        .x_labels(n)
-        .x_label_formatter(&|x| category_label(labels, *x))
-        .x_label_style(
-            ("sans-serif", 13)
-                .into_font()
-                .transform(FontTransform::Rotate90),
-        )
-        .draw()
-        .map_err(&e)?;
+    let mut chart = tasks_chart(
+        &root,
+        "Relative task complexity of the best early L (circles) and detrimental L (crosses)",
+        labels,
+        0.0..1.05,
+        "training-set failure rate relative to L = 0",
+    )
+    .map_err(|m| format!("{}: {m}", path.display()))?;
     chart
         .draw_series(std::iter::once(Rectangle::new(
             [(-0.5, lo), (n as f64 - 0.5, hi)],
@@ -1296,36 +1322,20 @@ pub fn tasks_prediction(
     let e = err(path);
     let root = SVGBackend::new(path, (1000, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
-    let n = labels.len().max(1);
     let top = analysis
         .tasks
         .iter()
         .map(|t| t.heuristic_vs_best.0)
         .fold(5.0f64, f64::max)
         * 1.15;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "Heuristic's L minus the best early L (points: green hit, red miss; bars: baseline hit probability × top)",
-            ("sans-serif", 17),
-        )
-        .margin(15)
-        .x_label_area_size(90)
-        .y_label_area_size(60)
-        .build_cartesian_2d(-0.5f64..n as f64 - 0.5, 0.0f64..top)
-        .map_err(&e)?;
-    chart
-        .configure_mesh()
-        .x_desc("task")
-        .y_desc("thresholded failure rate, heuristic − best (pp)")
-        .x_labels(n)
-        .x_label_formatter(&|x| category_label(labels, *x))
-        .x_label_style(
-            ("sans-serif", 13)
-                .into_font()
-                .transform(FontTransform::Rotate90),
-        )
-        .draw()
-        .map_err(&e)?;
+    let mut chart = tasks_chart(
+        &root,
+        "Heuristic's L minus the best early L (points: green hit, red miss; bars: baseline hit probability × top)",
+        labels,
+        0.0..top,
+        "thresholded failure rate, heuristic − best (pp)",
+    )
+    .map_err(|m| format!("{}: {m}", path.display()))?;
     for (i, t) in analysis.tasks.iter().enumerate() {
         let x = i as f64;
         chart
