@@ -345,33 +345,60 @@ fn the_readme_states_the_verdict_the_code_computes() {
 #[test]
 fn the_step_axis_agreement_table_is_the_archives() {
     let doc = std::fs::read_to_string(root().join("docs/STEP-AXIS.md")).unwrap();
-    // Row label → the two specs (nao2, kuka2) it reads.
-    let specs = [
-        ("default runs, `executed`", "fig-nao2", "fig-kuka2"),
+    // Row label → the specs (nao2, kuka2, kuka4, kuka7) it reads; none: not run ("—").
+    let specs: [(&str, [Option<&str>; 4]); 5] = [
+        (
+            "default runs, `executed`",
+            [
+                Some("fig-nao2"),
+                Some("fig-kuka2"),
+                Some("fig-kuka4"),
+                Some("fig-kuka7"),
+            ],
+        ),
         (
             "default runs, `kept`",
-            "experiments/step-axis/fig-nao2-kept.toml",
-            "experiments/step-axis/fig-kuka2-kept.toml",
+            [
+                Some("experiments/step-axis/fig-nao2-kept.toml"),
+                Some("experiments/step-axis/fig-kuka2-kept.toml"),
+                Some("experiments/step-axis/fig-kuka4-kept.toml"),
+                Some("experiments/step-axis/fig-kuka7-kept.toml"),
+            ],
         ),
         (
             "default runs, `undo-as-step`",
-            "experiments/step-axis/fig-nao2-undo-as-step.toml",
-            "experiments/step-axis/fig-kuka2-undo-as-step.toml",
+            [
+                Some("experiments/step-axis/fig-nao2-undo-as-step.toml"),
+                Some("experiments/step-axis/fig-kuka2-undo-as-step.toml"),
+                Some("experiments/step-axis/fig-kuka4-undo-as-step.toml"),
+                Some("experiments/step-axis/fig-kuka7-undo-as-step.toml"),
+            ],
         ),
         (
             "trained `kept`, `kept`",
-            "experiments/steps-max/fig-nao2-kept.toml",
-            "experiments/steps-max/fig-kuka2-kept.toml",
+            [
+                Some("experiments/steps-max/fig-nao2-kept.toml"),
+                Some("experiments/steps-max/fig-kuka2-kept.toml"),
+                None,
+                None,
+            ],
         ),
         (
             "trained `undo-as-step`, `undo-as-step`",
-            "experiments/steps-max/fig-nao2-undo-as-step.toml",
-            "experiments/steps-max/fig-kuka2-undo-as-step.toml",
+            [
+                Some("experiments/steps-max/fig-nao2-undo-as-step.toml"),
+                Some("experiments/steps-max/fig-kuka2-undo-as-step.toml"),
+                None,
+                None,
+            ],
         ),
     ];
     let scratch = Scratch::new("step-axis-doc");
     // "agree (same + neither)" and "opposite" as the terminal's total line gives them.
-    let computed = |spec: &str| -> String {
+    let computed = |spec: Option<&str>| -> String {
+        let Some(spec) = spec else {
+            return "— | —".to_owned();
+        };
         let out = run_ok(
             xtask()
                 .args(["reproduce", spec, "--no-train", "--results"])
@@ -392,14 +419,175 @@ fn the_step_axis_agreement_table_is_the_archives() {
             n("opposite signs")
         )
     };
-    for (label, nao2, kuka2) in specs {
-        let want = format!("| {label} | {} | {} |", computed(nao2), computed(kuka2));
+    for (label, row_specs) in specs {
+        let cells: Vec<String> = row_specs.into_iter().map(computed).collect();
+        let want = format!("| {label} | {} |", cells.join(" | "));
         let row = doc
             .lines()
-            .find(|l| l.starts_with(&format!("| {label}")))
+            .find(|l| l.starts_with(&format!("| {label} |")))
             .unwrap_or_else(|| panic!("docs/STEP-AXIS.md has no row {label}"));
-        // The first row names the specs it reads after the label.
-        let row = row.replace(" (fig-nao2, fig-kuka2)", "");
         assert_eq!(row, want, "docs/STEP-AXIS.md");
     }
+}
+
+/// Every spec of `experiments/` (but the hyperparameter files, tasks, robots and benchmarks)
+/// by its `name`, to the path `cargo xtask reproduce` takes.
+fn specs_by_name() -> std::collections::BTreeMap<String, std::path::PathBuf> {
+    let mut out = std::collections::BTreeMap::new();
+    let mut stack = vec![root().join("experiments")];
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(&dir).unwrap().flatten() {
+            let p = e.path();
+            let skip = ["hyperparams", "tasks", "robots", "bench"];
+            if p.is_dir() {
+                if !skip.iter().any(|s| p.ends_with(s)) {
+                    stack.push(p);
+                }
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                let spec: toml::Table = toml::from_str(&std::fs::read_to_string(&p).unwrap())
+                    .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                if let Some(name) = spec.get("name").and_then(|n| n.as_str()) {
+                    let rel = p.strip_prefix(root()).unwrap().to_path_buf();
+                    assert!(
+                        out.insert(name.to_owned(), rel).is_none(),
+                        "two specs {name}"
+                    );
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The specs whose outputs `spec`'s analysis reads from the same results folder, by name: a
+/// complexity spec's `marks` (default: table3's), a schedules spec's `complexity_band`
+/// (fig-complexity's).
+fn spec_inputs(path: &std::path::Path) -> Vec<String> {
+    let spec: toml::Table =
+        toml::from_str(&std::fs::read_to_string(root().join(path)).unwrap()).unwrap();
+    let kind = spec.get("kind").and_then(|k| k.as_str()).unwrap_or("");
+    match (kind, spec.get("marks")) {
+        ("complexity", Some(marks)) => marks
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| m.as_str().unwrap().to_owned())
+            .collect(),
+        ("complexity", None) => vec!["table3".to_owned()],
+        ("schedules", _) if spec.contains_key("complexity_band") => {
+            vec!["fig-complexity".to_owned()]
+        }
+        _ => Vec::new(),
+    }
+}
+
+/// The tables of the hand-written documents (docs/*.md but the generated RESULTS.md, the README)
+/// that quote the analyses of archived runs, each marked by the line before it:
+/// `<!-- archive: SPEC FILE -->` says its header and every row are lines of FILE, which
+/// `cargo xtask reproduce SPEC --no-train` writes at paper scale (SPEC by its `name`); with
+/// SPEC `*` each row's first cell names its spec in backticks, the rest of the row is a line of
+/// FILE with `{spec}` read as that name, and the header is the document's own. A number of such
+/// a table cannot outlive the archive or the analysis that gave it.
+#[test]
+fn the_documents_quoted_tables_are_the_archives() {
+    let specs = specs_by_name();
+    let scratch = Scratch::new("doc-tables");
+    let mut analysed = std::collections::BTreeSet::new();
+    fn analyse(
+        name: &str,
+        specs: &std::collections::BTreeMap<String, std::path::PathBuf>,
+        done: &mut std::collections::BTreeSet<String>,
+        results: &std::path::Path,
+    ) {
+        if done.contains(name) {
+            return;
+        }
+        let path = specs
+            .get(name)
+            .unwrap_or_else(|| panic!("no spec named {name} in experiments/"));
+        for input in spec_inputs(path) {
+            analyse(&input, specs, done, results);
+        }
+        run_ok(
+            xtask()
+                .arg("reproduce")
+                .arg(path)
+                .args(["--no-train", "--jobs", "2", "--results"])
+                .arg(results),
+        );
+        done.insert(name.to_owned());
+    }
+    let mut docs: Vec<std::path::PathBuf> = std::fs::read_dir(root().join("docs"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "md") && !p.ends_with("RESULTS.md"))
+        .collect();
+    docs.push(root().join("README.md"));
+    docs.sort();
+    let mut tables = 0;
+    for doc in docs {
+        let text = std::fs::read_to_string(&doc).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let Some(marker) = line
+                .trim()
+                .strip_prefix("<!-- archive:")
+                .and_then(|m| m.strip_suffix("-->"))
+            else {
+                continue;
+            };
+            let where_ = format!("{}:{}", doc.display(), i + 1);
+            let [spec, file] = marker.split_whitespace().collect::<Vec<_>>()[..] else {
+                panic!("{where_}: want <!-- archive: SPEC FILE -->");
+            };
+            let rows: Vec<&str> = lines[i + 1..]
+                .iter()
+                .take_while(|l| l.starts_with('|'))
+                .copied()
+                .collect();
+            assert!(rows.len() > 2, "{where_}: no table after the marker");
+            tables += 1;
+            let mut output = |name: &str| -> Vec<String> {
+                analyse(name, &specs, &mut analysed, scratch.path());
+                let path = scratch
+                    .path()
+                    .join(name)
+                    .join("paper")
+                    .join(file.replace("{spec}", name));
+                std::fs::read_to_string(&path)
+                    .unwrap_or_else(|e| panic!("{where_}: {}: {e}", path.display()))
+                    .lines()
+                    .map(str::to_owned)
+                    .collect()
+            };
+            let quoted: Vec<(String, String)> = if spec == "*" {
+                rows[2..]
+                    .iter()
+                    .map(|row| {
+                        let (name, rest) = row
+                            .strip_prefix("| `")
+                            .and_then(|r| r.split_once("` |"))
+                            .unwrap_or_else(|| {
+                                panic!("{where_}: row names no spec in its first cell: {row}")
+                            });
+                        (name.to_owned(), format!("|{rest}"))
+                    })
+                    .collect()
+            } else {
+                rows.iter()
+                    .filter(|r| !r.starts_with("|---"))
+                    .map(|r| (spec.to_owned(), (*r).to_owned()))
+                    .collect()
+            };
+            for (name, row) in quoted {
+                let out = output(&name);
+                assert!(
+                    out.iter().any(|l| *l == row),
+                    "{where_}: `{name}`'s {file} has no line\n{row}"
+                );
+            }
+        }
+    }
+    assert!(tables > 0, "no document quotes a table of the archive");
 }
