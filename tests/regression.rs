@@ -113,8 +113,8 @@ fn the_archived_study_gives_the_golden_paper_scale_tables() {
 }
 
 /// `cargo xtask moves`: what re-reading fig-nao2's archived runs with free corrections moves
-/// against Table 3, the count REPRODUCING's disagreement list cites (8 → 25 agreeing cells; the
-/// 10 % row from L = 0.5 and the whole 5 % row come to agree).
+/// against Table 3, the count docs/FIDELITY.md's remaining disagreements cite (8 → 25 agreeing
+/// cells, 18 gained and 1 lost; the 10 % row from L = 0.5 and the whole 5 % row come to agree).
 #[test]
 fn moves_counts_the_cells_a_change_turns_against_the_paper() {
     let scratch = Scratch::new("moves");
@@ -482,42 +482,68 @@ fn spec_inputs(path: &std::path::Path) -> Vec<String> {
 }
 
 /// The tables of the hand-written documents (docs/*.md but the generated RESULTS.md, the README)
-/// that quote the analyses of archived runs, each marked by the line before it:
-/// `<!-- archive: SPEC FILE -->` says its header and every row are lines of FILE, which
-/// `cargo xtask reproduce SPEC --no-train` writes at paper scale (SPEC by its `name`); with
-/// SPEC `*` each row's first cell names its spec in backticks, the rest of the row is a line of
-/// FILE with `{spec}` read as that name, and the header is the document's own. A number of such
-/// a table cannot outlive the archive or the analysis that gave it.
+/// that quote the analyses of archived runs, each marked by the line before it. After
+/// `<!-- output: SPEC FILE -->` its header and every row are lines of FILE, which `cargo xtask
+/// reproduce SPEC --no-train` writes (SPEC by its `name` or path; FILE in the spec's paper-scale
+/// folder, or in its own for a table that has no scale). With SPEC `*` each row's first cell
+/// names its spec in backticks, the rest of the row is a line of FILE with `{spec}` read as that
+/// name, and the header is the document's own. After `<!-- output: SPEC FILE | LABEL -->` each
+/// row is `` | `COLUMN` | VALUE | ``: VALUE is the cell of FILE's row LABEL under the heading
+/// COLUMN, in whichever of its tables has that column. A number of such a table cannot outlive
+/// the archive or the analysis that gave it.
 #[test]
 fn the_documents_quoted_tables_are_the_archives() {
+    use std::collections::{BTreeMap, BTreeSet};
+    use std::path::{Path, PathBuf};
     let specs = specs_by_name();
     let scratch = Scratch::new("doc-tables");
-    let mut analysed = std::collections::BTreeSet::new();
+    // Analyse `spec` (a name or a path) once, after the specs it reads; its output folder.
     fn analyse(
-        name: &str,
-        specs: &std::collections::BTreeMap<String, std::path::PathBuf>,
-        done: &mut std::collections::BTreeSet<String>,
-        results: &std::path::Path,
-    ) {
-        if done.contains(name) {
-            return;
+        spec: &str,
+        specs: &BTreeMap<String, PathBuf>,
+        done: &mut BTreeSet<String>,
+        results: &Path,
+    ) -> PathBuf {
+        let path = if spec.ends_with(".toml") {
+            PathBuf::from(spec)
+        } else {
+            specs
+                .get(spec)
+                .unwrap_or_else(|| panic!("no spec named {spec} in experiments/"))
+                .clone()
+        };
+        let table: toml::Table =
+            toml::from_str(&std::fs::read_to_string(root().join(&path)).unwrap()).unwrap();
+        let name = table["name"].as_str().unwrap().to_owned();
+        if !done.contains(&name) {
+            for input in spec_inputs(&path) {
+                analyse(&input, specs, done, results);
+            }
+            run_ok(
+                xtask()
+                    .arg("reproduce")
+                    .arg(&path)
+                    .args(["--no-train", "--jobs", "2", "--results"])
+                    .arg(results),
+            );
+            done.insert(name.clone());
         }
-        let path = specs
-            .get(name)
-            .unwrap_or_else(|| panic!("no spec named {name} in experiments/"));
-        for input in spec_inputs(path) {
-            analyse(&input, specs, done, results);
+        let paper = results.join(&name).join("paper");
+        if paper.is_dir() {
+            paper
+        } else {
+            results.join(&name)
         }
-        run_ok(
-            xtask()
-                .arg("reproduce")
-                .arg(path)
-                .args(["--no-train", "--jobs", "2", "--results"])
-                .arg(results),
-        );
-        done.insert(name.to_owned());
     }
-    let mut docs: Vec<std::path::PathBuf> = std::fs::read_dir(root().join("docs"))
+    let cells = |line: &str| -> Vec<String> {
+        line.trim()
+            .trim_matches('|')
+            .split('|')
+            .map(|c| c.trim().to_owned())
+            .collect()
+    };
+    let mut analysed = BTreeSet::new();
+    let mut docs: Vec<PathBuf> = std::fs::read_dir(root().join("docs"))
         .unwrap()
         .flatten()
         .map(|e| e.path())
@@ -528,18 +554,21 @@ fn the_documents_quoted_tables_are_the_archives() {
     let mut tables = 0;
     for doc in docs {
         let text = std::fs::read_to_string(&doc).unwrap();
-        let lines: Vec<&str> = text.lines().collect();
+        let lines: Vec<&str> = text.lines().map(str::trim).collect();
         for (i, line) in lines.iter().enumerate() {
             let Some(marker) = line
-                .trim()
-                .strip_prefix("<!-- archive:")
+                .strip_prefix("<!-- output:")
                 .and_then(|m| m.strip_suffix("-->"))
             else {
                 continue;
             };
             let where_ = format!("{}:{}", doc.display(), i + 1);
+            let (marker, label) = match marker.split_once('|') {
+                Some((m, l)) => (m, Some(l.trim())),
+                None => (marker, None),
+            };
             let [spec, file] = marker.split_whitespace().collect::<Vec<_>>()[..] else {
-                panic!("{where_}: want <!-- archive: SPEC FILE -->");
+                panic!("{where_}: want <!-- output: SPEC FILE [| LABEL] -->");
             };
             let rows: Vec<&str> = lines[i + 1..]
                 .iter()
@@ -548,19 +577,55 @@ fn the_documents_quoted_tables_are_the_archives() {
                 .collect();
             assert!(rows.len() > 2, "{where_}: no table after the marker");
             tables += 1;
-            let mut output = |name: &str| -> Vec<String> {
-                analyse(name, &specs, &mut analysed, scratch.path());
-                let path = scratch
-                    .path()
-                    .join(name)
-                    .join("paper")
-                    .join(file.replace("{spec}", name));
+            let mut output = |spec: &str| -> Vec<String> {
+                let dir = analyse(spec, &specs, &mut analysed, scratch.path());
+                let name = dir
+                    .components()
+                    .rev()
+                    .find(|c| c.as_os_str() != "paper")
+                    .unwrap()
+                    .as_os_str()
+                    .to_string_lossy()
+                    .into_owned();
+                let path = dir.join(file.replace("{spec}", &name));
                 std::fs::read_to_string(&path)
                     .unwrap_or_else(|e| panic!("{where_}: {}: {e}", path.display()))
                     .lines()
                     .map(str::to_owned)
                     .collect()
             };
+            if let Some(label) = label {
+                // Heading → the cell of row `label` under it, over the file's tables.
+                let out = output(spec);
+                let mut found = BTreeMap::new();
+                let mut header: Vec<String> = Vec::new();
+                for l in &out {
+                    if !l.starts_with('|') {
+                        header.clear();
+                    } else if header.is_empty() {
+                        header = cells(l);
+                    } else {
+                        let row = cells(l);
+                        if row[0] == label {
+                            for (h, c) in header.iter().zip(&row) {
+                                found.insert(h.clone(), c.clone());
+                            }
+                        }
+                    }
+                }
+                for row in &rows[2..] {
+                    let [column, value] = &cells(row)[..] else {
+                        panic!("{where_}: want | `COLUMN` | VALUE |: {row}");
+                    };
+                    let column = column.trim_matches('`');
+                    assert_eq!(
+                        found.get(column),
+                        Some(value),
+                        "{where_}: `{spec}`'s {file}, row {label}, column {column}"
+                    );
+                }
+                continue;
+            }
             let quoted: Vec<(String, String)> = if spec == "*" {
                 rows[2..]
                     .iter()
@@ -576,7 +641,6 @@ fn the_documents_quoted_tables_are_the_archives() {
                     .collect()
             } else {
                 rows.iter()
-                    .filter(|r| !r.starts_with("|---"))
                     .map(|r| (spec.to_owned(), (*r).to_owned()))
                     .collect()
             };
