@@ -655,3 +655,92 @@ fn the_documents_quoted_tables_are_the_archives() {
     }
     assert!(tables > 0, "no document quotes a table of the archive");
 }
+
+/// docs/SETS.md's tables after `<!-- rank bands -->`: per horizon spec (first cell) and band of
+/// search ranks, what the spec's `-sets.csv` gives: the sets, those with a diverged learner, the
+/// diverged learners of all agents, the agents at their best within the search's horizon that
+/// rose later, the sets with a stuck agent, and the sets' mean failure rate at the horizon and
+/// after the last epoch (percent).
+#[test]
+fn the_rank_bands_of_the_horizon_specs_are_the_archives() {
+    let doc = std::fs::read_to_string(root().join("docs/SETS.md")).unwrap();
+    let lines: Vec<&str> = doc.lines().collect();
+    let start = lines
+        .iter()
+        .position(|l| l.trim() == "<!-- rank bands -->")
+        .expect("docs/SETS.md has a table of rank bands");
+    let rows: Vec<&str> = lines[start + 1..]
+        .iter()
+        .take_while(|l| l.starts_with('|'))
+        .skip(2)
+        .copied()
+        .collect();
+    assert!(!rows.is_empty());
+    let specs = specs_by_name();
+    let scratch = Scratch::new("rank-bands");
+    let mut csvs = std::collections::BTreeMap::new();
+    for row in rows {
+        let cells: Vec<&str> = row.trim_matches('|').split('|').map(str::trim).collect();
+        let name = cells[0].trim_matches('`');
+        let sets = csvs.entry(name.to_owned()).or_insert_with(|| {
+            run_ok(
+                xtask()
+                    .arg("reproduce")
+                    .arg(&specs[name])
+                    .args(["--no-train", "--results"])
+                    .arg(scratch.path()),
+            );
+            let text = std::fs::read_to_string(
+                scratch.path().join(format!("{name}/paper/{name}-sets.csv")),
+            )
+            .unwrap();
+            let mut lines = text.lines();
+            let header: Vec<String> = lines
+                .next()
+                .unwrap()
+                .split(',')
+                .map(str::to_owned)
+                .collect();
+            lines
+                .map(|l| {
+                    header
+                        .iter()
+                        .cloned()
+                        .zip(l.split(',').map(str::to_owned))
+                        .collect::<std::collections::BTreeMap<_, _>>()
+                })
+                .collect::<Vec<_>>()
+        });
+        let (lo, hi) = cells[1].split_once('–').unwrap();
+        let (lo, hi): (u32, u32) = (lo.parse().unwrap(), hi.parse().unwrap());
+        let band: Vec<_> = sets
+            .iter()
+            .filter(|s| (lo..=hi).contains(&s["rank"].parse().unwrap()))
+            .collect();
+        let int = |s: &std::collections::BTreeMap<String, String>, k: &str| -> u64 {
+            s[k].parse().unwrap()
+        };
+        let sum = |k: &str| band.iter().map(|s| int(s, k)).sum::<u64>();
+        let count = |k: &str| band.iter().filter(|s| int(s, k) > 0).count();
+        let mean = |k: &str| {
+            100.0
+                * band
+                    .iter()
+                    .map(|s| s[k].parse::<f64>().unwrap())
+                    .sum::<f64>()
+                / band.len() as f64
+        };
+        let want = format!(
+            "| `{name}` | {lo}–{hi} | {} | {} | {} of {} | {} | {} | {:.1} | {:.1} |",
+            band.len(),
+            count("learned_diverged"),
+            sum("learned_diverged"),
+            sum("agents"),
+            sum("early_best_then_diverged"),
+            count("stuck"),
+            mean("at_horizon"),
+            mean("last"),
+        );
+        assert_eq!(row, want, "docs/SETS.md, rank bands");
+    }
+}

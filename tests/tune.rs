@@ -115,3 +115,42 @@ fn a_search_keeping_failed_trials_as_worst_says_so_in_its_set() {
         .unwrap();
     assert!(!out.status.success());
 }
+
+/// docs/SETS.md's table of the committed searches (rows `` | `<trial log>` | failed | best trial
+/// | objective | ``) is what the trial logs hold: the trials without an objective, the trial with
+/// the lowest one and that objective to three decimals.
+#[test]
+fn the_searches_table_is_the_trial_logs() {
+    let root = crate::common::root();
+    let doc = std::fs::read_to_string(root.join("docs/SETS.md")).unwrap();
+    let rows: Vec<&str> = doc
+        .lines()
+        .filter(|l| l.starts_with("| `experiments/hyperparams/"))
+        .collect();
+    assert!(rows.len() >= 5, "docs/SETS.md lists no trial logs");
+    for row in rows {
+        let cells: Vec<&str> = row.trim_matches('|').split('|').map(str::trim).collect();
+        let log = cells[0].trim_matches('`');
+        let text = std::fs::read_to_string(root.join(log)).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let (trial, objective) = (
+            header.iter().position(|h| *h == "trial").unwrap(),
+            header.iter().position(|h| *h == "objective").unwrap(),
+        );
+        let (mut failed, mut best) = (0, None::<(f64, String)>);
+        for line in lines {
+            let fields: Vec<&str> = line.split(',').collect();
+            match fields[objective].parse::<f64>() {
+                Ok(v) if best.as_ref().is_none_or(|(b, _)| v < *b) => {
+                    best = Some((v, fields[trial].to_owned()))
+                }
+                Ok(_) => {}
+                Err(_) => failed += 1,
+            }
+        }
+        let (v, t) = best.unwrap();
+        let want = format!("| `{log}` | {failed} | {t} | {v:.3} |");
+        assert_eq!(row, want, "docs/SETS.md against {log}");
+    }
+}

@@ -26,7 +26,8 @@
 //!   7, NAO 2 and KUKA 2 DoF; Results, NAO 4 DoFs: there the higher L diverge after an earlier
 //!   best). Both shares leave the stuck agents out
 //!   ([`feedfreq_stats::divergence::STUCK_BEST`]): an L whose agents never learn has nothing
-//!   to lose, so it cannot tell (docs/SETS.md, "KUKA 7 DoF: another good set").
+//!   to lose, so it cannot tell (docs/SETS.md, "Other good sets of nao4, kuka7
+//!   and kuka4").
 //! - **divergence after the horizon**: where L = 0 diverges, no diverged L = 0 agent had its
 //!   best within the search's horizon (Discussion: wherever divergence occurs, the paper sees
 //!   it begin after the search's number of epochs).
