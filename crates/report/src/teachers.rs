@@ -30,14 +30,19 @@ impl TeacherRow {
             .position(|c| c.as_ref().is_some_and(Cell::detrimental))
     }
 
+    /// Whether the L is significantly better than L = 0 under teacher `t` (spec order).
+    pub fn helps_under(&self, t: usize) -> bool {
+        self.cells
+            .get(t)
+            .and_then(Option::as_ref)
+            .is_some_and(|c| c.significant() && c.effect_pp < 0.0)
+    }
+
     /// Whether the L is significantly beneficial under the first teacher, and if so the index
     /// of the first teacher under which it no longer is (`None`: it stays beneficial).
     pub fn benefit_lost_at(&self) -> Option<Option<usize>> {
-        let helps = |c: &Option<Cell>| {
-            c.as_ref()
-                .is_some_and(|c| c.significant() && c.effect_pp < 0.0)
-        };
-        helps(self.cells.first()?).then(|| self.cells.iter().position(|c| !helps(c)))
+        (!self.cells.is_empty() && self.helps_under(0))
+            .then(|| (0..self.cells.len()).find(|&t| !self.helps_under(t)))
     }
 }
 
@@ -249,6 +254,14 @@ mod tests {
         // No benefit under the first teacher; not reached counts as no benefit.
         assert_eq!(row(&[Some((-3.0, 0.2)), None]).benefit_lost_at(), None);
         assert_eq!(row(&[None]).benefit_lost_at(), None);
+        // A budget sweep is no ordered degradation: lost under a small budget, helping again
+        // under a larger one.
+        let again = row(&[Some((-3.0, 0.001)), None, Some((-2.5, 0.01))]);
+        assert_eq!(again.benefit_lost_at(), Some(Some(1)));
+        assert_eq!(
+            (0..4).map(|t| again.helps_under(t)).collect::<Vec<_>>(),
+            [true, false, true, false]
+        );
         let sweep = TeacherSweep {
             teachers: vec!["ideal".into(), "e0.1".into(), "e0.2".into(), "e0.3".into()],
             rows: vec![r],

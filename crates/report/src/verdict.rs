@@ -713,13 +713,9 @@ fn teachers_line(title: &str, a: &EffectAnalysis) -> Option<String> {
                 .collect();
             let under: Vec<String> = (1..sweep.teachers.len())
                 .map(|t| {
-                    let still = helping
-                        .iter()
-                        .filter(|r| {
-                            r.benefit_lost_at()
-                                .is_some_and(|lost| lost.is_none_or(|i| i > t))
-                        })
-                        .count();
+                    // Under this teacher itself: a budget sweep is no ordered degradation, so
+                    // a cell lost under a small budget can help again under a larger one.
+                    let still = helping.iter().filter(|r| r.helps_under(t)).count();
                     format!("{} {still}", sweep.teachers[t])
                 })
                 .collect();
