@@ -744,3 +744,97 @@ fn the_rank_bands_of_the_horizon_specs_are_the_archives() {
         assert_eq!(row, want, "docs/SETS.md, rank bands");
     }
 }
+
+/// The step counts the documents give for the paper-scale grids (README's set-up,
+/// REPRODUCING's runtimes, PERFORMANCE's wall time) are the archived runs' last
+/// `cumulative_steps`, summed: table3's total and each condition's grid.
+#[test]
+fn the_documented_step_counts_are_the_archives() {
+    let scratch = Scratch::new("step-counts");
+    run_ok(
+        xtask()
+            .args(["reproduce", "table3", "--no-train", "--results"])
+            .arg(scratch.path()),
+    );
+    let text = std::fs::read_to_string(scratch.path().join("table3/paper/runs.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (cond, sched, seed, epoch, steps) = (
+        col("condition"),
+        col("schedule"),
+        col("seed"),
+        col("epoch"),
+        col("cumulative_steps"),
+    );
+    // (condition, schedule, seed) → (last epoch, its cumulative steps).
+    let mut last = std::collections::BTreeMap::<(String, String, String), (u64, f64)>::new();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let e: u64 = f[epoch].parse().unwrap();
+        let s: f64 = f[steps].parse().unwrap();
+        let key = (f[cond].to_owned(), f[sched].to_owned(), f[seed].to_owned());
+        let entry = last.entry(key).or_insert((e, s));
+        if e >= entry.0 {
+            *entry = (e, s);
+        }
+    }
+    let total = |c: Option<&str>| -> f64 {
+        last.iter()
+            .filter(|((k, _, _), _)| c.is_none_or(|c| k == c))
+            .map(|(_, (_, s))| s)
+            .sum()
+    };
+    let runs = |c: &str| last.keys().filter(|(k, _, _)| k == c).count() as f64;
+    let flat = |path: &str| -> String {
+        std::fs::read_to_string(root().join(path))
+            .unwrap()
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let (readme, reproducing, performance) = (
+        flat("README.md"),
+        flat("docs/REPRODUCING.md"),
+        flat("docs/PERFORMANCE.md"),
+    );
+    let all = total(None) / 1e9;
+    assert!(
+        readme.contains(&format!("about {all:.1} × 10⁹ steps")),
+        "README: {all:.1} × 10⁹"
+    );
+    assert!(
+        reproducing.contains(&format!("the five grids, {all:.1} × 10⁹ steps")),
+        "REPRODUCING: {all:.1} × 10⁹"
+    );
+    let split: Vec<String> = ["kuka7", "kuka4", "nao4", "kuka2", "nao2"]
+        .iter()
+        .map(|c| format!("{c} {:.2}", total(Some(c)) / 1e9))
+        .collect();
+    let want = format!("table3 is {all:.1} × 10⁹ steps ({})", split.join(", "));
+    assert!(performance.contains(&want), "PERFORMANCE: {want}");
+    for c in ["nao2", "nao4", "kuka2", "kuka7"] {
+        let m = total(Some(c)) / 1e6;
+        let m = if m >= 1000.0 {
+            format!("{},{:05.1}", (m / 1000.0) as u64, m % 1000.0)
+        } else {
+            format!("{m:.1}")
+        };
+        let want = format!("`fig-{c}` {m} M steps");
+        assert!(reproducing.contains(&want), "REPRODUCING: {want}");
+    }
+    for (c, digits) in [
+        ("nao2", 3),
+        ("kuka2", 2),
+        ("kuka4", 2),
+        ("kuka7", 2),
+        ("nao4", 2),
+    ] {
+        let want = format!(
+            "| {c} | 220 | {:.*} M",
+            digits,
+            total(Some(c)) / runs(c) / 1e6
+        );
+        assert!(performance.contains(&want), "PERFORMANCE: {want}");
+    }
+}
