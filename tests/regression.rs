@@ -490,20 +490,16 @@ fn spec_inputs(path: &std::path::Path) -> Vec<String> {
 /// name, and the header is the document's own. After `<!-- output: SPEC FILE | LABEL -->` each
 /// row is `` | `COLUMN` | VALUE | ``: VALUE is the cell of FILE's row LABEL under the heading
 /// COLUMN, in whichever of its tables has that column. A number of such a table cannot outlive
-/// the archive or the analysis that gave it.
+/// the archive or the analysis that gave it. The quoted specs are analysed once each, by depth
+/// of what they read, on parallel threads.
 #[test]
 fn the_documents_quoted_tables_are_the_archives() {
     use std::collections::{BTreeMap, BTreeSet};
-    use std::path::{Path, PathBuf};
+    use std::path::PathBuf;
     let specs = specs_by_name();
     let scratch = Scratch::new("doc-tables");
-    // Analyse `spec` (a name or a path) once, after the specs it reads; its output folder.
-    fn analyse(
-        spec: &str,
-        specs: &BTreeMap<String, PathBuf>,
-        done: &mut BTreeSet<String>,
-        results: &Path,
-    ) -> PathBuf {
+    // A spec as a marker or a row names it (a `name` or a path) → its path and `name`.
+    let resolve = |spec: &str| -> (PathBuf, String) {
         let path = if spec.ends_with(".toml") {
             PathBuf::from(spec)
         } else {
@@ -514,27 +510,8 @@ fn the_documents_quoted_tables_are_the_archives() {
         };
         let table: toml::Table =
             toml::from_str(&std::fs::read_to_string(root().join(&path)).unwrap()).unwrap();
-        let name = table["name"].as_str().unwrap().to_owned();
-        if !done.contains(&name) {
-            for input in spec_inputs(&path) {
-                analyse(&input, specs, done, results);
-            }
-            run_ok(
-                xtask()
-                    .arg("reproduce")
-                    .arg(&path)
-                    .args(["--no-train", "--jobs", "2", "--results"])
-                    .arg(results),
-            );
-            done.insert(name.clone());
-        }
-        let paper = results.join(&name).join("paper");
-        if paper.is_dir() {
-            paper
-        } else {
-            results.join(&name)
-        }
-    }
+        (path, table["name"].as_str().unwrap().to_owned())
+    };
     let cells = |line: &str| -> Vec<String> {
         line.trim()
             .trim_matches('|')
@@ -542,7 +519,15 @@ fn the_documents_quoted_tables_are_the_archives() {
             .map(|c| c.trim().to_owned())
             .collect()
     };
-    let mut analysed = BTreeSet::new();
+
+    // 1. The quoted tables: where, which spec's file, the label (if any) and the rows.
+    struct Quote {
+        where_: String,
+        spec: String,
+        file: String,
+        label: Option<String>,
+        rows: Vec<String>,
+    }
     let mut docs: Vec<PathBuf> = std::fs::read_dir(root().join("docs"))
         .unwrap()
         .flatten()
@@ -551,7 +536,7 @@ fn the_documents_quoted_tables_are_the_archives() {
         .collect();
     docs.push(root().join("README.md"));
     docs.sort();
-    let mut tables = 0;
+    let mut quotes = Vec::new();
     for doc in docs {
         let text = std::fs::read_to_string(&doc).unwrap();
         let lines: Vec<&str> = text.lines().map(str::trim).collect();
@@ -564,96 +549,171 @@ fn the_documents_quoted_tables_are_the_archives() {
             };
             let where_ = format!("{}:{}", doc.display(), i + 1);
             let (marker, label) = match marker.split_once('|') {
-                Some((m, l)) => (m, Some(l.trim())),
+                Some((m, l)) => (m, Some(l.trim().to_owned())),
                 None => (marker, None),
             };
             let [spec, file] = marker.split_whitespace().collect::<Vec<_>>()[..] else {
                 panic!("{where_}: want <!-- output: SPEC FILE [| LABEL] -->");
             };
-            let rows: Vec<&str> = lines[i + 1..]
+            let rows: Vec<String> = lines[i + 1..]
                 .iter()
                 .take_while(|l| l.starts_with('|'))
-                .copied()
+                .map(|l| (*l).to_owned())
                 .collect();
             assert!(rows.len() > 2, "{where_}: no table after the marker");
-            tables += 1;
-            let mut output = |spec: &str| -> Vec<String> {
-                let dir = analyse(spec, &specs, &mut analysed, scratch.path());
-                let name = dir
-                    .components()
-                    .rev()
-                    .find(|c| c.as_os_str() != "paper")
-                    .unwrap()
-                    .as_os_str()
-                    .to_string_lossy()
-                    .into_owned();
-                let path = dir.join(file.replace("{spec}", &name));
-                std::fs::read_to_string(&path)
-                    .unwrap_or_else(|e| panic!("{where_}: {}: {e}", path.display()))
-                    .lines()
-                    .map(str::to_owned)
-                    .collect()
-            };
-            if let Some(label) = label {
-                // Heading → the cell of row `label` under it, over the file's tables.
-                let out = output(spec);
-                let mut found = BTreeMap::new();
-                let mut header: Vec<String> = Vec::new();
-                for l in &out {
-                    if !l.starts_with('|') {
-                        header.clear();
-                    } else if header.is_empty() {
-                        header = cells(l);
-                    } else {
-                        let row = cells(l);
-                        if row[0] == label {
-                            for (h, c) in header.iter().zip(&row) {
-                                found.insert(h.clone(), c.clone());
-                            }
+            quotes.push(Quote {
+                where_,
+                spec: spec.to_owned(),
+                file: file.to_owned(),
+                label,
+                rows,
+            });
+        }
+    }
+    assert!(
+        !quotes.is_empty(),
+        "no document quotes a table of the archive"
+    );
+    // Per quoted line: the spec it quotes and the line it must be of that spec's file. With
+    // spec `*`, each row's first cell names its spec.
+    let rows_of = |q: &Quote| -> Vec<(String, String)> {
+        if q.spec == "*" {
+            q.rows[2..]
+                .iter()
+                .map(|row| {
+                    let (name, rest) = row
+                        .strip_prefix("| `")
+                        .and_then(|r| r.split_once("` |"))
+                        .unwrap_or_else(|| {
+                            panic!("{}: row names no spec in its first cell: {row}", q.where_)
+                        });
+                    (name.to_owned(), format!("|{rest}"))
+                })
+                .collect()
+        } else {
+            q.rows.iter().map(|r| (q.spec.clone(), r.clone())).collect()
+        }
+    };
+
+    // 2. Every quoted spec and the specs its analysis reads, each analysed once into one
+    // results folder: by depth (a spec after the specs it reads), each depth's specs on
+    // parallel threads, since the analyses are separate processes and folders.
+    let mut depth: BTreeMap<String, (usize, PathBuf)> = BTreeMap::new();
+    fn depth_of(
+        spec: &str,
+        resolve: &dyn Fn(&str) -> (PathBuf, String),
+        depth: &mut BTreeMap<String, (usize, PathBuf)>,
+    ) -> usize {
+        let (path, name) = resolve(spec);
+        if let Some((d, _)) = depth.get(&name) {
+            return *d;
+        }
+        let d = spec_inputs(&path)
+            .iter()
+            .map(|input| depth_of(input, resolve, depth) + 1)
+            .max()
+            .unwrap_or(0);
+        depth.insert(name, (d, path));
+        d
+    }
+    let mut quoted: BTreeSet<String> = BTreeSet::new();
+    for q in &quotes {
+        for (spec, _) in rows_of(q) {
+            quoted.insert(spec);
+        }
+    }
+    for spec in &quoted {
+        depth_of(spec, &resolve, &mut depth);
+    }
+    let deepest = depth.values().map(|(d, _)| *d).max().unwrap_or(0);
+    let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
+    for level in 0..=deepest {
+        let paths: Vec<&PathBuf> = depth
+            .values()
+            .filter(|(d, _)| *d == level)
+            .map(|(_, p)| p)
+            .collect();
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        std::thread::scope(|s| {
+            for _ in 0..threads.min(paths.len()) {
+                s.spawn(|| {
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(path) = paths.get(i) else { break };
+                        run_ok(
+                            xtask()
+                                .arg("reproduce")
+                                .arg(path)
+                                .args(["--no-train", "--jobs", "1", "--results"])
+                                .arg(scratch.path()),
+                        );
+                    }
+                });
+            }
+        });
+    }
+    // The lines of file `file` (`{spec}` read as the spec's name) that `spec`'s analysis wrote:
+    // in its paper-scale folder, or in its own for a spec that has no scale.
+    let output = |where_: &str, spec: &str, file: &str| -> Vec<String> {
+        let (_, name) = resolve(spec);
+        let dir = scratch.path().join(&name);
+        let dir = if dir.join("paper").is_dir() {
+            dir.join("paper")
+        } else {
+            dir
+        };
+        let path = dir.join(file.replace("{spec}", &name));
+        std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("{where_}: {}: {e}", path.display()))
+            .lines()
+            .map(str::to_owned)
+            .collect()
+    };
+
+    // 3. Each quoted line against the file.
+    for q in &quotes {
+        let where_ = &q.where_;
+        let (spec, file) = (&q.spec, &q.file);
+        if let Some(label) = &q.label {
+            // Heading → the cell of row `label` under it, over the file's tables.
+            let out = output(where_, spec, file);
+            let mut found = BTreeMap::new();
+            let mut header: Vec<String> = Vec::new();
+            for l in &out {
+                if !l.starts_with('|') {
+                    header.clear();
+                } else if header.is_empty() {
+                    header = cells(l);
+                } else {
+                    let row = cells(l);
+                    if row[0] == *label {
+                        for (h, c) in header.iter().zip(&row) {
+                            found.insert(h.clone(), c.clone());
                         }
                     }
                 }
-                for row in &rows[2..] {
-                    let [column, value] = &cells(row)[..] else {
-                        panic!("{where_}: want | `COLUMN` | VALUE |: {row}");
-                    };
-                    let column = column.trim_matches('`');
-                    assert_eq!(
-                        found.get(column),
-                        Some(value),
-                        "{where_}: `{spec}`'s {file}, row {label}, column {column}"
-                    );
-                }
-                continue;
             }
-            let quoted: Vec<(String, String)> = if spec == "*" {
-                rows[2..]
-                    .iter()
-                    .map(|row| {
-                        let (name, rest) = row
-                            .strip_prefix("| `")
-                            .and_then(|r| r.split_once("` |"))
-                            .unwrap_or_else(|| {
-                                panic!("{where_}: row names no spec in its first cell: {row}")
-                            });
-                        (name.to_owned(), format!("|{rest}"))
-                    })
-                    .collect()
-            } else {
-                rows.iter()
-                    .map(|r| (spec.to_owned(), (*r).to_owned()))
-                    .collect()
-            };
-            for (name, row) in quoted {
-                let out = output(&name);
-                assert!(
-                    out.iter().any(|l| *l == row),
-                    "{where_}: `{name}`'s {file} has no line\n{row}"
+            for row in &q.rows[2..] {
+                let [column, value] = &cells(row)[..] else {
+                    panic!("{where_}: want | `COLUMN` | VALUE |: {row}");
+                };
+                let column = column.trim_matches('`');
+                assert_eq!(
+                    found.get(column),
+                    Some(value),
+                    "{where_}: `{spec}`'s {file}, row {label}, column {column}"
                 );
             }
+            continue;
+        }
+        for (name, row) in rows_of(q) {
+            let out = output(where_, &name, file);
+            assert!(
+                out.iter().any(|l| *l == row),
+                "{where_}: `{name}`'s {file} has no line\n{row}"
+            );
         }
     }
-    assert!(tables > 0, "no document quotes a table of the archive");
 }
 
 /// docs/SETS.md's tables after `<!-- rank bands -->`: per horizon spec (first cell) and band of
