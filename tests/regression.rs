@@ -112,6 +112,32 @@ fn the_archived_study_gives_the_golden_paper_scale_tables() {
     }
 }
 
+/// The Python study's test grid (crates/py/tests/data/study-nao2.toml): what `cargo xtask
+/// reproduce` writes for it is `tests/golden/study-nao2/`, which the pytest suite compares
+/// `feedfreq.Study`'s files with, byte for byte (`cargo xtask bless` rewrites it).
+#[test]
+fn python_studys_golden_is_the_clis() {
+    let scratch = Scratch::new("python-study");
+    let spec = root().join("crates/py/tests/data/study-nao2.toml");
+    let report = reproduce_report(&spec, scratch.path(), &["--jobs", "2"]);
+    let (_, _, archived, trained) = sources(&report);
+    assert_eq!((archived, trained), (0, 4), "{report}");
+    for file in [
+        "study-nao2.csv",
+        "study-nao2.md",
+        "study-nao2-divergence.md",
+        "runs.csv",
+    ] {
+        let got = std::fs::read(scratch.path().join("study-nao2/paper").join(file)).unwrap();
+        let want = std::fs::read(root().join("tests/golden/study-nao2").join(file))
+            .unwrap_or_else(|e| panic!("tests/golden/study-nao2/{file}: {e}"));
+        assert!(
+            got == want,
+            "{file}: the CLI's output moved from the golden file"
+        );
+    }
+}
+
 /// `cargo xtask moves`: what re-reading fig-nao2's archived runs with free corrections moves
 /// against Table 3, the count docs/FIDELITY.md's remaining disagreements cite (8 → 25 agreeing
 /// cells, 18 gained and 1 lost; the 10 % row from L = 0.5 and the whole 5 % row come to agree).
@@ -709,7 +735,7 @@ fn the_documents_quoted_tables_are_the_archives() {
         for (name, row) in rows_of(q) {
             let out = output(where_, &name, file);
             assert!(
-                out.iter().any(|l| *l == row),
+                out.contains(&row),
                 "{where_}: `{name}`'s {file} has no line\n{row}"
             );
         }

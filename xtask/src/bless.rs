@@ -64,5 +64,33 @@ pub fn run() -> Result<()> {
             .with_context(|| format!("copying {}", produced.display()))?;
         eprintln!("blessed {}", golden.display());
     }
+    // The Python study's grid (crates/py/tests/test_study.py compares `feedfreq.Study`'s
+    // files with these): trained, it is seconds.
+    let status = Command::new(std::env::current_exe()?)
+        .arg("reproduce")
+        .arg(root.join(PYTHON_STUDY_SPEC))
+        .arg("--results")
+        .arg(&results)
+        .status()?;
+    if !status.success() {
+        bail!("{PYTHON_STUDY_SPEC} failed; its golden files unchanged");
+    }
+    let golden_dir = root.join("tests/golden/study-nao2");
+    std::fs::create_dir_all(&golden_dir)?;
+    for file in PYTHON_STUDY_FILES {
+        let produced = results.join("study-nao2/paper").join(file);
+        std::fs::copy(&produced, golden_dir.join(file))
+            .with_context(|| format!("copying {}", produced.display()))?;
+        eprintln!("blessed {}", golden_dir.join(file).display());
+    }
     Ok(())
 }
+
+/// The Python study's test grid and the files of it the golden folder keeps.
+const PYTHON_STUDY_SPEC: &str = "crates/py/tests/data/study-nao2.toml";
+const PYTHON_STUDY_FILES: [&str; 4] = [
+    "study-nao2.csv",
+    "study-nao2.md",
+    "study-nao2-divergence.md",
+    "runs.csv",
+];

@@ -1010,6 +1010,7 @@ mod tests {
                 })
                 .collect(),
             stopped: None,
+            learner: None,
         }
     }
 

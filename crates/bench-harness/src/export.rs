@@ -172,6 +172,7 @@ mod tests {
                 capacity: None,
             }],
             stopped: None,
+            learner: None,
         }
     }
 

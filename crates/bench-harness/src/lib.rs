@@ -21,6 +21,7 @@
 pub mod archive;
 pub mod export;
 pub mod grid;
+pub mod learner;
 pub mod runner;
 pub mod sets;
 pub mod spec;

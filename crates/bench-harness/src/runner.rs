@@ -145,6 +145,9 @@ struct RunIdentity<'a> {
     /// record is not); left out while false.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     capacity: bool,
+    /// Another learner than the grid's own ([`crate::learner`]); left out for CACLA+Var.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    learner: Option<&'a crate::learner::LearnerId>,
 }
 
 /// The run hash of `key` (independent of the spec's name, labels, the condition's name and the
@@ -176,6 +179,7 @@ pub fn run_hash(spec: &Spec, key: &RunKey) -> String {
             config.teacher
         },
         capacity: config.capacity,
+        learner: spec.learner.as_ref(),
     };
     fingerprint(&serde_json::to_string(&identity).expect("identity serialises"))
 }

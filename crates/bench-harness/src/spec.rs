@@ -457,6 +457,11 @@ pub struct Spec {
     pub marks: Vec<String>,
     /// Runs measure and keep their networks' capacity per epoch (in the hash when true).
     pub capacity: bool,
+    /// The learner, when not the grid's own CACLA+Var: never read from a spec file, set by
+    /// whoever trains the runs (`feedfreq.Study` with a Python learner) or read from the
+    /// results folder's manifest; in the spec hash and every run hash only when set
+    /// ([`crate::learner`]).
+    pub learner: Option<crate::learner::LearnerId>,
     /// Every run: conditions in order, then schedules, then seeds (empty for kinds that train
     /// nothing).
     runs: Vec<RunKey>,
@@ -496,6 +501,9 @@ pub struct SpecIdentity<'a> {
     /// Only when set, likewise.
     #[serde(skip_serializing_if = "Option::is_none")]
     threshold_rule: Option<ThresholdRule>,
+    /// Only for a learner other than the grid's own, likewise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    learner: Option<&'a crate::learner::LearnerId>,
 }
 
 impl<'a> SpecIdentity<'a> {
@@ -531,6 +539,7 @@ impl<'a> SpecIdentity<'a> {
                 .collect(),
             capacity: spec.capacity,
             threshold_rule: spec.threshold_rule,
+            learner: spec.learner.as_ref(),
         }
     }
 }
@@ -921,6 +930,7 @@ impl SpecFile {
             threshold_rule: self.threshold_rule,
             tasks: self.checked_tasks(file)?,
             capacity: self.capacity,
+            learner: None,
             runs,
         })
     }

@@ -11,6 +11,7 @@
 
 use crate::archive::Archive;
 use crate::grid::RunKey;
+use crate::learner::LearnerId;
 use crate::spec::Spec;
 use feedfreq_cacla::{EpochMetrics, Evaluation};
 use serde::{Deserialize, Serialize};
@@ -41,6 +42,10 @@ pub struct RunRecord {
     /// every record that ran to its end, so those keep their bytes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stopped: Option<Stopped>,
+    /// The learner that trained it, when not the grid's own CACLA+Var ([`crate::learner`]);
+    /// left out of CACLA's records, so those keep their bytes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learner: Option<LearnerId>,
 }
 
 /// Why a run ended before its last epoch. Only a failure of the learner itself ends a run
@@ -231,6 +236,9 @@ struct Manifest {
     version: String,
     #[serde(default)]
     numerics: u32,
+    /// The learner of the folder's runs, when not CACLA+Var (left out otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    learner: Option<LearnerId>,
 }
 
 /// Why a result store cannot be used.
@@ -548,6 +556,8 @@ pub struct Store {
     shared: PathBuf,
     spec: String,
     hash: String,
+    /// The spec's learner, which every record saved here names.
+    learner: Option<LearnerId>,
     /// Committed runs taken like `shared-runs/` (see [`Store::with_archive`]).
     archive: Option<Arc<Archive>>,
 }
@@ -565,6 +575,7 @@ impl Store {
             shared: results_root.join("shared-runs"),
             spec: spec.name.clone(),
             hash,
+            learner: spec.learner.clone(),
             archive: None,
         };
         Ok((store, other))
@@ -624,6 +635,7 @@ impl Store {
             spec_hash: hash.clone(),
             version: crate::VERSION.into(),
             numerics: crate::NUMERICS_VERSION,
+            learner: spec.learner.clone(),
         };
         let text = serde_json::to_string_pretty(&manifest).expect("manifest serialises");
         write_atomic(&manifest_path, text.as_bytes())?;
@@ -632,8 +644,28 @@ impl Store {
             shared: results_root.join("shared-runs"),
             spec: spec.name.clone(),
             hash,
+            learner: spec.learner.clone(),
             archive: None,
         })
+    }
+
+    /// The learner that `results_root/<spec>/<scale>/`'s manifest names, if the folder exists
+    /// and its runs are not CACLA+Var's: how a study of a folder another learner trained (from
+    /// Python) knows whose runs it analyses. An error if the manifest cannot be read.
+    pub fn manifest_learner(
+        results_root: &Path,
+        spec: &Spec,
+    ) -> Result<Option<LearnerId>, StoreError> {
+        let path = results_root
+            .join(&spec.name)
+            .join(spec.scale.name())
+            .join("manifest.json");
+        if !path.exists() {
+            return Ok(None);
+        }
+        let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
+        let found: Manifest = serde_json::from_str(&text).map_err(|e| io(&path, e))?;
+        Ok(found.learner)
     }
 
     /// The same store, also taking runs from `archive` by run hash, exactly as it takes
@@ -890,6 +922,7 @@ impl Store {
             initial,
             epochs,
             stopped,
+            learner: self.learner.clone(),
         }
     }
 }
@@ -944,6 +977,7 @@ mod tests {
             },
             epochs: (1..=spec.epochs).map(epoch).collect(),
             stopped: None,
+            learner: None,
         };
         assert_eq!(r.complete_for(spec.epochs), Ok(()));
         assert!(r.complete_for(spec.epochs + 1).is_err());

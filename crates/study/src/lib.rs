@@ -21,11 +21,12 @@
 
 use feedfreq_bench_harness::archive::Archive;
 use feedfreq_bench_harness::grid::{RunKey, Shard, of_conditions};
+use feedfreq_bench_harness::learner::LearnerId;
 use feedfreq_bench_harness::runner::{
     self, GridError, GridOptions, GridReport, GroupStatus, Verification,
 };
 use feedfreq_bench_harness::spec::{Scale, Spec, SpecError};
-use feedfreq_bench_harness::store::{Rejected, Store, StoreError};
+use feedfreq_bench_harness::store::{FolderLock, Rejected, Store, StoreError};
 use feedfreq_report::analysis::{self, AnalysisError, Outputs};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -72,6 +73,10 @@ pub enum StudyError {
     /// Verification asked for more runs than are archived, or for all of none.
     #[error("{0}")]
     Verify(String),
+    /// The built-in trainer asked to train runs of a study whose learner is another one (its
+    /// runs come from Python), or a record handed in that is not one of the study's runs.
+    #[error("{0}")]
+    Learner(String),
 }
 
 /// Which runs of the grid an operation covers: a shard, some conditions, or all.
@@ -182,7 +187,9 @@ impl Study {
         results: &Path,
         archive: Arc<Archive>,
     ) -> Result<Study, StudyError> {
-        Ok(Study::of(Spec::load(path, scale, root)?, results, archive))
+        let mut spec = Spec::load(path, scale, root)?;
+        spec.learner = Store::manifest_learner(results, &spec)?;
+        Ok(Study::of(spec, results, archive))
     }
 
     /// A study of an already loaded spec.
@@ -197,6 +204,19 @@ impl Study {
     /// The resolved spec.
     pub fn spec(&self) -> &Spec {
         &self.spec
+    }
+
+    /// The same study with its runs trained by `learner` (`None`: the built-in CACLA+Var).
+    /// [`Study::open`] takes the learner the folder's manifest names; a study of another
+    /// learner than the folder's sees the folder as another spec's (their spec hashes differ).
+    pub fn with_learner(mut self, learner: Option<LearnerId>) -> Study {
+        self.spec.learner = learner;
+        self
+    }
+
+    /// The learner of the study's runs (`None`: CACLA+Var).
+    pub fn learner(&self) -> Option<&LearnerId> {
+        self.spec.learner.as_ref()
     }
 
     /// The results root (the study's folder is `<results>/<spec>/<scale>/`).
@@ -239,6 +259,24 @@ impl Study {
     /// there, analyses it into the study's folder. The folder is locked throughout.
     pub fn run(&self, options: &RunOptions) -> Result<RunOutcome, StudyError> {
         self.grid()?;
+        if let Some(learner) = self.learner()
+            && !options.no_train
+        {
+            let missing = self.status(&options.selection)?.to_train();
+            if missing > 0 {
+                return Err(StudyError::Learner(format!(
+                    "{}: {missing} runs of learner {} are missing; the built-in trainer trains \
+                     only CACLA+Var, so train them where the learner lives (Python: \
+                     feedfreq.Study(...).run(learner=...)), or analyse what is there with \
+                     --no-train once every run is in",
+                    self.results
+                        .join(&self.spec.name)
+                        .join(self.spec.scale.name())
+                        .display(),
+                    learner.label()
+                )));
+            }
+        }
         let store = Store::open(&self.results, &self.spec, options.fresh)?
             .with_archive(Arc::clone(&self.archive));
         let _lock = store.lock(options.selection.shard)?;
@@ -353,6 +391,112 @@ impl Study {
             seed,
             jobs,
         ))
+    }
+}
+
+/// A study's folder held for a learner that trains outside this process (a Python agent):
+/// the runs it still has to train, and [`Trainer::save`] for each one it finishes. The folder
+/// is locked while it lives, as [`Study::run`] locks it.
+#[derive(Debug)]
+pub struct Trainer {
+    spec: Spec,
+    store: Store,
+    to_train: Vec<RunKey>,
+    _lock: FolderLock,
+}
+
+impl Study {
+    /// Opens the study's folder (`fresh`: afresh if it holds another spec's or learner's
+    /// runs, kept under a new name) for training the selected runs outside, by the study's
+    /// learner, which must not be the built-in one.
+    pub fn trainer(&self, selection: &Selection, fresh: bool) -> Result<Trainer, StudyError> {
+        self.grid()?;
+        if self.learner().is_none() {
+            return Err(StudyError::Learner(
+                "a study of the built-in CACLA+Var trains with Study::run; name the outside \
+                 learner with Study::with_learner"
+                    .into(),
+            ));
+        }
+        let store = Store::open(&self.results, &self.spec, fresh)?;
+        let lock = store.lock(selection.shard)?;
+        let to_train = selection
+            .runs(&self.spec)?
+            .into_iter()
+            .filter(|k| !store.is_finished(k))
+            .collect();
+        Ok(Trainer {
+            spec: self.spec.clone(),
+            store,
+            to_train,
+            _lock: lock,
+        })
+    }
+}
+
+impl Trainer {
+    /// The selected runs not yet finished in the folder, in grid order.
+    pub fn to_train(&self) -> &[RunKey] {
+        &self.to_train
+    }
+
+    /// What run `key` trains on (the task, L schedule, seed, epochs, teacher, Steps_max
+    /// accounting, hyperparameters), as the built-in trainer would.
+    pub fn config(&self, key: &RunKey) -> feedfreq_cacla::RunConfig {
+        runner::run_config(&self.spec, key)
+    }
+
+    /// The datasets' seed.
+    pub fn dataset_seed(&self) -> u64 {
+        self.spec.dataset_seed
+    }
+
+    /// Runs of the whole grid (every shard and condition) not yet in the folder.
+    pub fn missing(&self) -> usize {
+        self.spec
+            .runs()
+            .iter()
+            .filter(|k| !self.store.is_finished(k))
+            .count()
+    }
+
+    /// Analyses the folder under the trainer's lock, as [`Study::run`] analyses after its
+    /// shard (so that shards that finish together do not lock each other out); every run of
+    /// the grid must be there.
+    pub fn analyse(&self) -> Result<Outputs, StudyError> {
+        Ok(analysis::analyse(&self.spec, &self.store)?)
+    }
+
+    /// Saves run `key` as trained outside: its record names the study's learner. Refused
+    /// (nothing written) unless `key` is one of the runs to train, `trained` holds every
+    /// epoch of the spec (or those before a stop) and its values are ones a run can produce.
+    pub fn save(&self, key: &RunKey, trained: runner::Trained) -> Result<(), StudyError> {
+        if !self.to_train.contains(key) {
+            return Err(StudyError::Learner(format!(
+                "run {}/L{}/seed{} is not one of the {} runs this trainer has to train",
+                key.condition,
+                key.schedule.label(),
+                key.seed,
+                self.to_train.len()
+            )));
+        }
+        let record = self.store.record(
+            key.clone(),
+            trained.initial,
+            trained.epochs,
+            trained.stopped,
+        );
+        let bad = |why: String| {
+            StudyError::Learner(format!(
+                "run {}/L{}/seed{}: {why}",
+                key.condition,
+                key.schedule.label(),
+                key.seed
+            ))
+        };
+        record.usable_for(self.spec.epochs).map_err(bad)?;
+        self.store.save(&record)?;
+        Ok(())
     }
 }
 

@@ -476,6 +476,7 @@ pub(crate) mod tests {
             },
             epochs,
             stopped: None,
+            learner: None,
         }
     }
 
