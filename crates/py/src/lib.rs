@@ -22,6 +22,7 @@ use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
 
 mod render;
+mod study;
 mod task;
 mod vector;
 
@@ -468,6 +469,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<task::Task>()?;
     m.add_class::<vector::VecTask>()?;
     m.add_class::<ActorPolicy>()?;
+    m.add_class::<study::Study>()?;
+    m.add_class::<study::StudyTrainer>()?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(rank_sum, m)?)?;
     m.add_function(wrap_pyfunction!(mann_whitney_u, m)?)?;

@@ -8,6 +8,7 @@ faces bit for bit the task, teacher and evaluation a Rust CACLA agent faces::
     env = gym.make("feedfreq/Reaching-kuka2-v0", ask_likelihood=0.5)
     obs, info = env.reset(seed=1)
     envs = gym.make_vec("feedfreq/Reaching-kuka2-v0", num_envs=16)   # 16 copies, stepped in Rust
+    feedfreq.Study("experiments/table3.toml", scale="quick").run()     # the CLI's study
 
 Importing the package registers the environments (see ``feedfreq.envs``).
 """
@@ -17,6 +18,7 @@ from ._core import NUMERICS_VERSION, ActorPolicy
 from .envs import CONDITIONS, ReachingEnv, ReachingVectorEnv, ResetNeeded, Schedule, register_environments, register_robots
 from .evaluation import Evaluation, evaluate
 from .runs import load_runs
+from .study import Agent, Learner, Study, Task, learner, train_run
 
 #: The package's version: the extension crate's (crates/py/Cargo.toml), which pyproject.toml's
 #: equals (a test holds them together).
@@ -24,6 +26,12 @@ __version__: str = _core.__version__
 
 __all__ = [
     "ActorPolicy",
+    "Agent",
+    "Learner",
+    "Study",
+    "Task",
+    "learner",
+    "train_run",
     "CONDITIONS",
     "Evaluation",
     "NUMERICS_VERSION",

@@ -9,6 +9,8 @@ __all__ = [
     "Task",
     "VecTask",
     "ActorPolicy",
+    "Study",
+    "StudyTrainer",
     "evaluate",
     "rank_sum",
     "mann_whitney_u",
@@ -162,6 +164,62 @@ class ActorPolicy:
     @property
     def outputs(self) -> int: ...
     def __call__(self, states: _F32) -> _F32: ...
+
+_Key = Tuple[str, str, int]
+
+@final
+class Study:
+    def __new__(
+        cls,
+        spec: str,
+        scale: str = "paper",
+        results: str = ...,
+        root: Optional[str] = None,
+        learner: Optional[Tuple[str, str]] = None,
+    ) -> "Study": ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def scale(self) -> str: ...
+    @property
+    def learner(self) -> Optional[Tuple[str, str]]: ...
+    @property
+    def spec_hash(self) -> str: ...
+    def runs(self) -> List[_Key]: ...
+    def status(
+        self, shard: Optional[Tuple[int, int]] = None, conditions: Optional[List[str]] = None
+    ) -> Dict[str, Any]: ...
+    def run(
+        self,
+        jobs: int = 0,
+        shard: Optional[Tuple[int, int]] = None,
+        conditions: Optional[List[str]] = None,
+        fresh: bool = False,
+        no_reuse: bool = False,
+        no_train: bool = False,
+        progress: bool = False,
+    ) -> Dict[str, Any]: ...
+    def analyse(self) -> List[str]: ...
+    def verify(
+        self, n: Optional[int] = None, seed: int = 0, jobs: int = 0
+    ) -> List[Tuple[str, str, Optional[str]]]: ...
+    def trainer(
+        self,
+        shard: Optional[Tuple[int, int]] = None,
+        conditions: Optional[List[str]] = None,
+        fresh: bool = False,
+    ) -> StudyTrainer: ...
+
+@final
+class StudyTrainer:
+    def to_train(self) -> List[_Key]: ...
+    def task(self, key: _Key) -> Dict[str, Any]: ...
+    def save(self, key: _Key, record: str) -> None: ...
+    def missing(self) -> int: ...
+    def analyse(self) -> List[str]: ...
+    def close(self) -> None: ...
+    def __enter__(self) -> StudyTrainer: ...
+    def __exit__(self, kind: Optional[Any], value: Optional[Any], traceback: Optional[Any]) -> None: ...
 
 def evaluate(
     condition: str, policy: Callable[[_F32], Any], split: str = "test", dataset_seed: int = 0

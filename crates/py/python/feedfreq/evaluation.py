@@ -35,18 +35,26 @@ def evaluate(
 
     ``policy(observation) -> action`` on one float32 observation, or with ``batched=True``
     ``policy(observations) -> actions`` on a ``(rows, state_dim)`` batch (e.g. a NumPy or
-    PyTorch network); ``feedfreq.ActorPolicy`` (a Rust actor checkpoint) is batched.
+    PyTorch network); ``feedfreq.ActorPolicy`` (a Rust actor checkpoint) is batched. A policy
+    may return an ``(actions, state)`` pair, as Stable-Baselines3's ``model.predict`` does
+    (``evaluate(c, lambda s: model.predict(s, deterministic=True), batched=True)``).
     """
     if not callable(policy):
         raise ValueError(f"policy = {policy!r}: allowed is a callable from observations to actions")
     if isinstance(policy, _core.ActorPolicy):
         batched = True
 
+    def actions(out: Any) -> Any:
+        # Stable-Baselines3's `model.predict` returns (actions, recurrent state).
+        if isinstance(out, tuple) and len(out) == 2 and (out[1] is None or isinstance(out[1], tuple)):
+            return out[0]
+        return out
+
     def batch(states: np.ndarray) -> np.ndarray:
         if batched:
-            out = policy(states)
+            out = actions(policy(states))
         else:
-            out = [np.asarray(policy(s), dtype=np.float32).reshape(-1) for s in states]
+            out = [np.asarray(actions(policy(s)), dtype=np.float32).reshape(-1) for s in states]
         try:
             return np.ascontiguousarray(np.asarray(out, dtype=np.float32).reshape(len(states), -1))
         except (TypeError, ValueError) as e:
