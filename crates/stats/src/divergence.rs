@@ -22,13 +22,13 @@ use std::fmt::Write as _;
 pub const TAIL_FRACTION: f64 = 0.1;
 
 /// An agent whose best failure rate never gets below this is *stuck* (it never learned the
-/// task; the KUKA 7 DoF high-L agents of `docs/CONDITIONS.md` stay at 31–74 %, the ones that
-/// learn reach 0.3–10 %).
+/// task; in `fig-kuka7`'s runs, `docs/CONDITIONS.md`, the best of the high-L agents that never
+/// learn lies at 15.2–74.3 %, that of every agent that learns at 0.1–8.6 %).
 pub const STUCK_BEST: f64 = 0.15;
 
 /// An agent whose rise after its best is at least this has *diverged*: ten percentage points,
-/// far above the evaluation noise of an agent that has levelled off (0.5–4 points at paper
-/// scale).
+/// far above the evaluation noise of an agent that has levelled off (in `table3`, the mean
+/// rise of an L with no diverged or stuck agent is 0.6–4.4 points: `table3-divergence.md`).
 pub const DIVERGED_RISE: f64 = 0.10;
 
 /// Evaluations in the tail of a curve of `len` evaluations: 10 %, rounded up, at least 1.
