@@ -975,7 +975,8 @@ mod tests {
         );
         assert_eq!(checks(&e(Some(0.78), &[0.7799])), [Some(true), Some(true)]);
         assert_eq!(checks(&e(Some(0.95), &[])), [Some(true), None]);
-        // nao4's wrist point: best L 0.9 at 0.718, below the band; one detrimental L in it.
+        // Best L below the band (as nao4's 0.9 at 0.718, fig-complexity-band.md), and one
+        // detrimental L inside it (nao4 has none).
         assert_eq!(
             checks(&e(Some(0.718), &[0.5, 0.8])),
             [Some(false), Some(false)]

@@ -292,7 +292,7 @@ mod tests {
     #[test]
     fn the_papers_star_cells_survive_in_bounds_by_family_size() {
         let v = nao2_view(0.9);
-        // nao2: 5 rows, 39 significant cells of which 13 are ★ (Table 3 as transcribed).
+        // nao2: 5 rows, 39 significant cells of which 26 are ★ (Table 3 as transcribed).
         assert_eq!((v.paper_cells, v.paper_significant), (50, 39));
         let star = TABLE3
             .iter()
