@@ -596,8 +596,8 @@ impl Spec {
 pub const MAX_SEEDS: u32 = 10_000;
 /// The largest `epochs` (the paper trains 100; 1,000 times that).
 pub const MAX_EPOCHS: u32 = 100_000;
-/// The largest grid, conditions × schedules × seeds (Table 3 is 1,100 runs; the largest spec
-/// here about 4,000).
+/// The largest grid, conditions × schedules × seeds (Table 3 is 1,100 runs; the largest specs
+/// here, `fig-budget`, `sets-complexity` and `sets-conclusions`, 5,940).
 pub const MAX_RUNS: usize = 1_000_000;
 /// The most thresholds of one condition (Table 3 has at most 5).
 pub const MAX_THRESHOLDS: usize = 100;

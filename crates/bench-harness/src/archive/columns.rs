@@ -5,16 +5,16 @@
 //! number is 16–17 decimal digits that gzip compresses poorly; the same numbers as 8-byte
 //! values, one metric after another, compress about twice as well (measured on the 800 kuka2
 //! advice-quality runs: 3.98 MiB as version 1, 1.88 MiB as version 2), which keeps the whole
-//! study's archive well under its 64 MiB budget.
+//! study's archive under its 64 MiB budget.
 //!
 //! The codec knows no metric by name: the writer takes the records' JSON values, the reader is
 //! a serde deserializer over the columns (each row a map of the column paths, nested where a
 //! path has dots), so a metric added to [`feedfreq_cacla::EpochMetrics`] (or a nested one such
 //! as `capacity.actor.dormant`) needs no change here, and a record decodes to exactly the value
 //! it was encoded from: integers stay integers, every float keeps its bits, `null` and absent
-//! fields stay what they were. Reading builds no JSON value per epoch: the whole archive (about
-//! 12,000 runs) opens in 0.7 s here, against 4.7 s through JSON values and 1.5 s for the 9,500
-//! runs of the JSON Lines layout.
+//! fields stay what they were. Reading builds no JSON value per epoch: in one measured run on
+//! the project's host, an archive of about 12,000 runs opened in 0.7 s, against 4.7 s through
+//! JSON values and 1.5 s for 9,500 runs in the JSON Lines layout.
 //!
 //! Layout after the header line (see [`super::BatchHeader::columns`]):
 //! 1. one JSON line per run, a [`RunMeta`]: the run hash, its number of epochs and the record
