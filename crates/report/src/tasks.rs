@@ -113,6 +113,10 @@ pub struct TaskResult {
     /// Agents that diverged after learning at low L ([`LOW_L_MAX`]) and their number; the
     /// same at high L ([`HIGH_L_MIN`]).
     pub divergence: [(usize, usize); 2],
+    /// What the sweep cost: the environment steps of every agent of every L (each curve's last
+    /// step count, undone steps included), a measure of compute that does not depend on the
+    /// host.
+    pub sweep_steps: f64,
 }
 
 impl TaskResult {
@@ -330,6 +334,12 @@ pub fn analyse_task(input: &TaskInput) -> Result<TaskResult, TasksError> {
         baseline_hit,
         best_by_threshold,
         divergence: div,
+        sweep_steps: input
+            .groups
+            .iter()
+            .flat_map(|g| &g.curves)
+            .filter_map(|c| c.steps().last())
+            .sum(),
     })
 }
 
@@ -408,7 +418,7 @@ impl TasksAnalysis {
     /// Per task, as CSV (one row per task).
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
-            "task,origin,early_threshold_percent,best_l,best_mean_failure_rate,best_relative_complexity,best_in_band,detrimental_l,heuristic_l,heuristic_relative_complexity,pre_registered,heuristic_minus_best_pp,heuristic_vs_best_p,hit,not_worse_l,baseline_hit_probability,best_by_threshold,best_changes,low_l_learned_diverged,low_l_agents,high_l_learned_diverged,high_l_agents\n",
+            "task,origin,early_threshold_percent,best_l,best_mean_failure_rate,best_relative_complexity,best_in_band,detrimental_l,heuristic_l,heuristic_relative_complexity,pre_registered,heuristic_minus_best_pp,heuristic_vs_best_p,hit,not_worse_l,baseline_hit_probability,best_by_threshold,best_changes,low_l_learned_diverged,low_l_agents,high_l_learned_diverged,high_l_agents,sweep_steps\n",
         );
         let ls = |v: &[AskLikelihood]| {
             v.iter()
@@ -425,7 +435,7 @@ impl TasksAnalysis {
                 .collect();
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 t.task,
                 t.origin.name(),
                 Threshold::Rate(t.early).label(),
@@ -448,6 +458,7 @@ impl TasksAnalysis {
                 t.divergence[0].1,
                 t.divergence[1].0,
                 t.divergence[1].1,
+                t.sweep_steps,
             );
         }
         s
@@ -510,7 +521,7 @@ impl TasksAnalysis {
         }
         let _ = writeln!(
             s,
-            "\n| task | best L per threshold | changes | low-L agents diverged after learning | high-L |\n|---|---|---|---|---|"
+            "\n| task | best L per threshold | changes | low-L agents diverged after learning | high-L | sweep cost (million env steps) |\n|---|---|---|---|---|---|"
         );
         for t in &self.tasks {
             let by: Vec<String> = t
@@ -520,7 +531,7 @@ impl TasksAnalysis {
                 .collect();
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} of {} | {} of {} |",
+                "| {} | {} | {} | {} of {} | {} of {} | {:.0} |",
                 t.task,
                 by.join("; "),
                 if t.best_changes() { "yes" } else { "no" },
@@ -528,6 +539,7 @@ impl TasksAnalysis {
                 t.divergence[0].1,
                 t.divergence[1].0,
                 t.divergence[1].1,
+                t.sweep_steps / 1e6,
             );
         }
         s
@@ -617,6 +629,8 @@ mod tests {
         assert_eq!(r.not_worse, [l(0.3), l(0.5)]);
         // Of 0.2..0.8, only 0.3 and 0.5 are in the sweep's not-worse group.
         assert!((r.baseline_hit - 2.0 / 7.0).abs() < 1e-12);
+        // 4 L x 8 agents, each curve ending at step 1,000.
+        assert_eq!(r.sweep_steps, 32_000.0);
         // Without a prediction, the heuristic picks 0.3 (0.88, nearest 0.865) after the fact.
         let post_hoc = analyse_task(&TaskInput {
             prediction: None,
