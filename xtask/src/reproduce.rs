@@ -345,6 +345,14 @@ pub(crate) fn run_spec(
         spec.epochs,
         results.join(&spec.name).join(scale.name()).display()
     );
+    if let Some(learner) = study.learner() {
+        eprintln!(
+            "the folder holds the runs of learner {} (trained outside this command, e.g. by \
+             feedfreq.Study in Python): they are analysed as such, and only that learner \
+             trains its missing runs",
+            learner.label()
+        );
+    }
     let progress = std::env::var_os("CI").is_none() && std::io::stderr().is_terminal();
     let outcome = study.run(&RunOptions {
         jobs: args.jobs,

@@ -187,13 +187,21 @@ impl Study {
         results: &Path,
         archive: Arc<Archive>,
     ) -> Result<Study, StudyError> {
-        let mut spec = Spec::load(path, scale, root)?;
-        spec.learner = Store::manifest_learner(results, &spec)?;
+        let spec = Spec::load(path, scale, root)?;
+        Store::manifest_learner(results, &spec)?;
         Ok(Study::of(spec, results, archive))
     }
 
-    /// A study of an already loaded spec.
-    pub fn of(spec: Spec, results: &Path, archive: Arc<Archive>) -> Study {
+    /// A study of an already loaded spec. Its learner is the one the folder's manifest names,
+    /// if the folder holds another learner's runs (trained outside, from Python), else the
+    /// spec's; a manifest that cannot be read is reported by the first operation that reads
+    /// the folder.
+    pub fn of(mut spec: Spec, results: &Path, archive: Arc<Archive>) -> Study {
+        if spec.learner.is_none()
+            && let Ok(Some(learner)) = Store::manifest_learner(results, &spec)
+        {
+            spec.learner = Some(learner);
+        }
         Study {
             spec,
             results: results.to_path_buf(),

@@ -102,7 +102,11 @@ fn an_outside_learners_runs_name_it_and_a_reopened_study_analyses_them() {
         let trained = runner::train_run(&cacla, &last, &data, |_| {}).unwrap();
         trainer.save(&last, trained).unwrap();
     }
-    let outcome = open(&root)
+    // As `cargo xtask reproduce` opens it: a loaded spec, the folder's learner taken.
+    let archive = Arc::new(Archive::open(&root.join("archive")).unwrap());
+    let of = Study::of(cacla.clone(), &root.join("results"), archive);
+    assert_eq!(of.learner(), Some(&probe));
+    let outcome = of
         .run(&RunOptions {
             no_train: true,
             ..RunOptions::default()
@@ -112,6 +116,7 @@ fn an_outside_learners_runs_name_it_and_a_reopened_study_analyses_them() {
 
     // A study of the built-in learner sees another spec's folder there.
     let cacla_study = open(&root).with_learner(None);
+    assert_eq!(cacla_study.spec().hash(), cacla.hash());
     assert!(
         cacla_study
             .status(&Selection::all())
