@@ -188,11 +188,13 @@ fn available_specs() -> Vec<String> {
 /// marks come from table3 (or the `fig-<condition>` specs) of the same scale.
 fn all_order(mut names: Vec<String>) -> Vec<String> {
     // fig-complexity reads the learning grids' effect tables; fig-auto-l reads fig-complexity's
-    // relative complexities (its `complexity_band`).
+    // relative complexities (its `complexity_band`); fig-tasks reads table3 and fig-complexity
+    // with the task family's specs.
     let rank = |n: &str| match n {
         _ if n.starts_with("table") => 0,
         "fig-complexity" => 2,
         "fig-auto-l" => 3,
+        "fig-tasks" => 4,
         _ => 1,
     };
     names.sort_by(|a, b| rank(a).cmp(&rank(b)).then_with(|| a.cmp(b)));
@@ -651,5 +653,24 @@ mod tests {
             assert!(pos("table3") < pos(fig) && pos(fig) < pos("fig-complexity"));
             assert!(pos("fig-complexity") < pos("fig-auto-l"));
         }
+        // fig-tasks (experiments/tasks/fig-tasks.toml until every run it reads is archived)
+        // comes after everything it reads.
+        let named = |v: &[&str]| v.iter().map(|s| (*s).to_owned()).collect::<Vec<_>>();
+        assert_eq!(
+            all_order(named(&[
+                "fig-tasks",
+                "fig-auto-l",
+                "fig-nao2",
+                "fig-complexity",
+                "table3"
+            ])),
+            named(&[
+                "table3",
+                "fig-nao2",
+                "fig-complexity",
+                "fig-auto-l",
+                "fig-tasks"
+            ])
+        );
     }
 }
