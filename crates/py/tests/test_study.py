@@ -176,3 +176,31 @@ def test_evaluate_takes_a_policy_that_returns_actions_and_a_state():
     plain = feedfreq.evaluate("nao2", zeros, batched=True)
     assert feedfreq.evaluate("nao2", lambda s: (zeros(s), None), batched=True) == plain
     assert feedfreq.evaluate("nao2", lambda s: (np.zeros(2, dtype=np.float32), None)) == plain
+
+
+def test_the_loop_runs_a_schedule_epoch_by_epoch(tmp_path):
+    """Each epoch is one pass over the training split, at the L the schedule gives it."""
+    import dataclasses
+
+    study = feedfreq.Study(SPEC, results=tmp_path)
+    with study._of(("probe", "1")).trainer() as trainer:
+        task = feedfreq.study._task(trainer.task(("nao2", "0.5", 1)))
+    task = dataclasses.replace(task, ask_likelihood=feedfreq.Schedule.piecewise([(1, 0.0), (2, 0.9)]))
+
+    class Still:
+        def act(self, observation):
+            return np.zeros(2, dtype=np.float32)
+
+        def learn(self, *transition):
+            pass
+
+        def policy(self, observations):
+            return np.zeros((len(observations), 2), dtype=np.float32)
+
+    record = feedfreq.train_run(task, Still())
+    first, second = record["epochs"]
+    assert (first["ask_likelihood"], second["ask_likelihood"]) == (0.0, 0.9)
+    assert first["consultations"] == 0 < second["consultations"]
+    # A still arm reaches no goal: every episode runs Steps_max steps (20 for nao2).
+    assert first["train_mean_episode_length"] == 20.0 and first["train_failure_rate"] == 1.0
+    assert second["cumulative_steps"] == 2 * first["cumulative_steps"] == 2 * 20 * 220
