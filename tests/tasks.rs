@@ -96,6 +96,12 @@ fn the_tasks_analysis_reads_the_paper_conditions_from_the_archive() {
         .map(|r| r[col("baseline_hit_probability")].parse::<f64>().unwrap())
         .sum();
     assert!((expected - 21.0 / 7.0).abs() < 1e-12, "{expected}");
+    // No learner of table3 stopped early: 0 of each condition's 220 runs.
+    assert!(
+        rows.iter()
+            .all(|r| (&r[col("stopped_runs")], &r[col("runs")]) == ("0", "220")),
+        "{csv}"
+    );
     // Nothing pre-registered among the paper's five.
     assert!(rows.iter().all(|r| &r[col("pre_registered")] == "false"));
     for svg in ["paper-tasks-complexity.svg", "paper-tasks-prediction.svg"] {

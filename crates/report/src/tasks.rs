@@ -78,6 +78,10 @@ pub struct TaskInput {
     pub complexity: Vec<(AskLikelihood, f64)>,
     /// The pre-registered L (family tasks), `None` for the paper's (computed here).
     pub prediction: Option<AskLikelihood>,
+    /// How many of the sweep's runs stopped early because their learner failed (diverged, or
+    /// out of its actor-update budget); `groups` counts them as missing every goal from then
+    /// on.
+    pub stopped: usize,
 }
 
 /// One task's result.
@@ -115,8 +119,10 @@ pub struct TaskResult {
     pub divergence: [(usize, usize); 2],
     /// What the sweep cost: the environment steps of every agent of every L (each curve's last
     /// step count, undone steps included), a measure of compute that does not depend on the
-    /// host.
+    /// host. A stopped run counts the steps it took.
     pub sweep_steps: f64,
+    /// The sweep's stopped runs ([`TaskInput::stopped`]) and all its runs.
+    pub stopped: (usize, usize),
 }
 
 impl TaskResult {
@@ -340,6 +346,10 @@ pub fn analyse_task(input: &TaskInput) -> Result<TaskResult, TasksError> {
             .flat_map(|g| &g.curves)
             .filter_map(|c| c.steps().last())
             .sum(),
+        stopped: (
+            input.stopped,
+            input.groups.iter().map(|g| g.curves.len()).sum(),
+        ),
     })
 }
 
@@ -418,7 +428,7 @@ impl TasksAnalysis {
     /// Per task, as CSV (one row per task).
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
-            "task,origin,early_threshold_percent,best_l,best_mean_failure_rate,best_relative_complexity,best_in_band,detrimental_l,heuristic_l,heuristic_relative_complexity,pre_registered,heuristic_minus_best_pp,heuristic_vs_best_p,hit,not_worse_l,baseline_hit_probability,best_by_threshold,best_changes,low_l_learned_diverged,low_l_agents,high_l_learned_diverged,high_l_agents,sweep_steps\n",
+            "task,origin,early_threshold_percent,best_l,best_mean_failure_rate,best_relative_complexity,best_in_band,detrimental_l,heuristic_l,heuristic_relative_complexity,pre_registered,heuristic_minus_best_pp,heuristic_vs_best_p,hit,not_worse_l,baseline_hit_probability,best_by_threshold,best_changes,low_l_learned_diverged,low_l_agents,high_l_learned_diverged,high_l_agents,sweep_steps,stopped_runs,runs\n",
         );
         let ls = |v: &[AskLikelihood]| {
             v.iter()
@@ -435,7 +445,7 @@ impl TasksAnalysis {
                 .collect();
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 t.task,
                 t.origin.name(),
                 Threshold::Rate(t.early).label(),
@@ -459,6 +469,8 @@ impl TasksAnalysis {
                 t.divergence[1].0,
                 t.divergence[1].1,
                 t.sweep_steps,
+                t.stopped.0,
+                t.stopped.1,
             );
         }
         s
@@ -521,7 +533,7 @@ impl TasksAnalysis {
         }
         let _ = writeln!(
             s,
-            "\n| task | best L per threshold | changes | low-L agents diverged after learning | high-L | sweep cost (million env steps) |\n|---|---|---|---|---|---|"
+            "\n| task | best L per threshold | changes | low-L agents diverged after learning | high-L | runs stopped by their learner | sweep cost (million env steps) |\n|---|---|---|---|---|---|---|"
         );
         for t in &self.tasks {
             let by: Vec<String> = t
@@ -531,7 +543,7 @@ impl TasksAnalysis {
                 .collect();
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} of {} | {} of {} | {:.0} |",
+                "| {} | {} | {} | {} of {} | {} of {} | {} of {} | {:.0} |",
                 t.task,
                 by.join("; "),
                 if t.best_changes() { "yes" } else { "no" },
@@ -539,6 +551,8 @@ impl TasksAnalysis {
                 t.divergence[0].1,
                 t.divergence[1].0,
                 t.divergence[1].1,
+                t.stopped.0,
+                t.stopped.1,
                 t.sweep_steps / 1e6,
             );
         }
@@ -615,6 +629,7 @@ mod tests {
             early: 0.4,
             complexity,
             prediction: Some(l(0.5)),
+            stopped: 1,
         };
         let r = analyse_task(&input).unwrap();
         // At the step the fastest mean reaches 0.4, L = 0.3 and 0.5 tie: the first (0.3) wins.
@@ -631,6 +646,8 @@ mod tests {
         assert!((r.baseline_hit - 2.0 / 7.0).abs() < 1e-12);
         // 4 L x 8 agents, each curve ending at step 1,000.
         assert_eq!(r.sweep_steps, 32_000.0);
+        // The stopped runs the caller counted, of all 32.
+        assert_eq!(r.stopped, (1, 32));
         // Without a prediction, the heuristic picks 0.3 (0.88, nearest 0.865) after the fact.
         let post_hoc = analyse_task(&TaskInput {
             prediction: None,
@@ -665,6 +682,7 @@ mod tests {
             early: 0.05,
             complexity: vec![(l(0.0), 1.0), (l(0.5), 0.8)],
             prediction: None,
+            stopped: 0,
         };
         let e = analyse_task(&input).unwrap_err().to_string();
         assert!(e.contains("t: no L reaches the early threshold 5"), "{e}");
