@@ -155,12 +155,7 @@ pub fn run(
                 .iter()
                 .map(|(k, _)| k.fixed().context("a learning spec of fixed L"))
                 .collect::<Result<Vec<_>>>()?;
-            let stopped = cr
-                .groups
-                .iter()
-                .flat_map(|(_, records)| records)
-                .filter(|r| r.stopped.is_some())
-                .count();
+            let stopped = cr.records().filter(|r| r.stopped.is_some()).count();
             inputs.push(TaskInput {
                 stopped,
                 complexity: complexity.get(&task).cloned().unwrap_or_default(),

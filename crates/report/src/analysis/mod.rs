@@ -97,6 +97,11 @@ pub struct ConditionRuns {
 }
 
 impl ConditionRuns {
+    /// Every run of the condition, group after group.
+    pub fn records(&self) -> impl Iterator<Item = &RunRecord> {
+        self.groups.iter().flat_map(|(_, records)| records)
+    }
+
     /// Learning curves as statistics groups, over the step axis `axis`.
     pub fn curve_groups(&self, axis: StepCount) -> Result<Vec<Group>, StatsError> {
         self.groups
@@ -368,12 +373,12 @@ fn analyse_runs(
     out.write(dir.join("mean_curves.csv"), &curves_csv)?;
     let records = runs
         .iter()
-        .flat_map(|cr| cr.groups.iter().flat_map(|(_, records)| records))
+        .flat_map(ConditionRuns::records)
         .map(|r| (r, run_hash(spec, &r.key)));
     out.write(dir.join("runs.csv"), &export::runs_csv(&spec.name, records))?;
     out.stopped = runs
         .iter()
-        .flat_map(|cr| cr.groups.iter().flat_map(|(_, records)| records))
+        .flat_map(ConditionRuns::records)
         .filter_map(|r| Some((r.key.clone(), r.stopped.clone()?)))
         .collect();
     if !out.stopped.is_empty() {
