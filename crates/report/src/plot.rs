@@ -854,6 +854,99 @@ mod tests {
         assert!(!svg.contains("L = adaptive"));
     }
 
+    /// The opening tags of every SVG text element that reads `label`.
+    fn text_tags<'s>(svg: &'s str, label: &str) -> Vec<&'s str> {
+        let needle = format!(">\n{label}\n</text>");
+        svg.match_indices(&needle)
+            .map(|(at, _)| &svg[svg[..at].rfind("<text").unwrap()..at])
+            .collect()
+    }
+
+    fn attr(tag: &str, name: &str) -> f64 {
+        tag.split(&format!(" {name}=\""))
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    }
+
+    #[test]
+    fn task_names_read_downwards_below_the_axis_and_the_legend_sits_beside_the_plot() {
+        use crate::tasks::{Origin, TaskResult, TasksAnalysis};
+        let l = |v| feedfreq_teacher::AskLikelihood::new(v).unwrap();
+        let task = |name: &str, origin, hit| TaskResult {
+            task: name.into(),
+            origin,
+            early: 0.5,
+            best: (l(0.5), 0.3, 0.85),
+            best_in_band: true,
+            detrimental: vec![(l(0.99), 0.4)],
+            heuristic: (l(0.3), 0.88, origin == Origin::Family),
+            heuristic_vs_best: (if hit { 1.0 } else { 20.0 }, 0.5),
+            hit,
+            not_worse: vec![l(0.5)],
+            baseline_hit: 1.0 / 7.0,
+            best_by_threshold: vec![],
+            divergence: [(0, 60), (0, 40)],
+            sweep_steps: 1e6,
+            stopped: (0, 220),
+        };
+        let analysis = TasksAnalysis {
+            tasks: vec![
+                task("nao2", Origin::Paper, true),
+                task("kuka7", Origin::Paper, false),
+                task("panda2-gzr100", Origin::Family, true),
+                task("iiwa2-wrist-long-name", Origin::Family, false),
+            ],
+        };
+        let labels: Vec<String> = analysis.tasks.iter().map(|t| t.task.clone()).collect();
+        type Figure = fn(&Path, &[String], &TasksAnalysis) -> PlotResult;
+        for (name, figure, legend) in [
+            (
+                "complexity",
+                tasks_complexity as Figure,
+                "best early L, in the band",
+            ),
+            ("prediction", tasks_prediction, "heuristic: hit (1)"),
+        ] {
+            let path = std::env::temp_dir()
+                .join(format!("feedfreq-tasks-{name}-{}.svg", std::process::id()));
+            figure(&path, &labels, &analysis).unwrap();
+            let svg = std::fs::read_to_string(&path).unwrap();
+            std::fs::remove_file(&path).unwrap();
+            // The lowest panel's bottom tick label sits at its horizontal axis.
+            let axis = attr(text_tags(&svg, "0.0").last().unwrap(), "y");
+            let legend_x = attr(text_tags(&svg, legend)[0], "x");
+            for label in &labels {
+                let tags = text_tags(&svg, label);
+                assert_eq!(tags.len(), 1, "{name}: {label}");
+                let tag = tags[0];
+                assert!(
+                    attr(tag, "y") > axis + 4.0,
+                    "{name}: {label} reaches the plot"
+                );
+                assert!(
+                    tag.contains("text-anchor=\"start\"") && tag.contains("rotate(90,"),
+                    "{name}: {label} does not read downwards from its anchor: {tag}"
+                );
+                // 13-pixel text turned upright is about 13 pixels wide.
+                assert!(
+                    attr(tag, "x") + 13.0 < legend_x,
+                    "{name}: {label} under the legend"
+                );
+            }
+            // The divider names both groups.
+            assert_eq!(
+                text_tags(&svg, "paper conditions (post hoc)").len(),
+                1,
+                "{name}"
+            );
+        }
+    }
+
     #[test]
     fn log_axes_have_ticks_in_every_decade() {
         assert_eq!(log_ticks(0.013), [0.02, 0.05, 0.1, 0.2, 0.5, 1.0]);
@@ -1213,14 +1306,19 @@ pub fn effect_by_teacher(
     root.present().map_err(&e)
 }
 
-/// A chart with one column per task (labels turned upright) and `y` on the vertical axis,
-/// drawn on `root` with its mesh: the frame both figures across tasks share.
+/// Height of the area below a chart across tasks that holds the task names, turned upright.
+const TASK_LABELS_H: u32 = 110;
+
+/// A chart with one column per task and `y` on the vertical axis, drawn on `area` with its
+/// mesh: the frame both figures across tasks share. The task names are not drawn here (see
+/// [`task_labels`]); `label_room` is the height kept below the plot for them.
 fn tasks_chart<'a, 'b>(
-    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
-    caption: &str,
-    labels: &'a [String],
+    area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    caption: Option<&str>,
+    n: usize,
     y: std::ops::Range<f64>,
     y_desc: &str,
+    label_room: u32,
 ) -> Result<
     ChartContext<
         'a,
@@ -1230,28 +1328,126 @@ fn tasks_chart<'a, 'b>(
     String,
 > {
     let e = |x: DrawingAreaErrorKind<std::io::Error>| x.to_string();
-    let n = labels.len().max(1);
-    let mut chart = ChartBuilder::on(root)
-        .caption(caption, ("sans-serif", 18))
+    let n = n.max(1);
+    let mut builder = ChartBuilder::on(area);
+    if let Some(caption) = caption {
+        builder.caption(caption, ("sans-serif", 18));
+    }
+    let mut chart = builder
         .margin(15)
-        .x_label_area_size(90)
+        .margin_right(TASKS_LEGEND_W + 15)
+        .x_label_area_size(label_room)
         .y_label_area_size(60)
         .build_cartesian_2d(-0.5f64..n as f64 - 0.5, y)
         .map_err(e)?;
     chart
         .configure_mesh()
-        .x_desc("task")
         .y_desc(y_desc)
         .x_labels(n)
-        .x_label_formatter(&|x| category_label(labels, *x))
-        .x_label_style(
-            ("sans-serif", 13)
-                .into_font()
-                .transform(FontTransform::Rotate90),
-        )
+        .x_label_formatter(&|_| String::new())
         .draw()
         .map_err(e)?;
     Ok(chart)
+}
+
+/// Width kept right of a chart across tasks for its legend.
+const TASKS_LEGEND_W: u32 = 210;
+
+/// The task names under `chart`'s columns, turned upright and reading downwards from just
+/// below the axis, so that a long name can never reach into the plot.
+fn task_labels(
+    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    chart: &ChartContext<
+        '_,
+        SVGBackend<'_>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    labels: &[String],
+    bottom: f64,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let font = TextStyle::from(
+        ("sans-serif", 13)
+            .into_font()
+            .transform(FontTransform::Rotate90),
+    )
+    .pos(Pos::new(HPos::Left, VPos::Center));
+    let (bx, by) = area.get_base_pixel();
+    for (i, label) in labels.iter().enumerate() {
+        let (x, y) = chart.backend_coord(&(i as f64, bottom));
+        area.draw(&Text::new(
+            label.clone(),
+            (x - bx, y - by + 12),
+            font.clone(),
+        ))?;
+    }
+    Ok(())
+}
+
+/// Where the paper's conditions end and the family begins: a dashed line between the two
+/// groups of columns, each named at the plot's top.
+fn origin_divider(
+    chart: &mut ChartContext<
+        '_,
+        SVGBackend<'_>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    analysis: &crate::tasks::TasksAnalysis,
+    y: std::ops::Range<f64>,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let paper = analysis
+        .tasks
+        .iter()
+        .take_while(|t| t.origin == crate::tasks::Origin::Paper)
+        .count();
+    if paper == 0 || paper == analysis.tasks.len() {
+        return Ok(());
+    }
+    let x = paper as f64 - 0.5;
+    chart.draw_series(DashedLineSeries::new(
+        [(x, y.start), (x, y.end)],
+        6,
+        4,
+        BLACK.stroke_width(1),
+    ))?;
+    let font = |h| TextStyle::from(("sans-serif", 13).into_font()).pos(Pos::new(h, VPos::Top));
+    let top = y.end - (y.end - y.start) * 0.01;
+    chart.draw_series([
+        Text::new(
+            "paper conditions (post hoc)",
+            (x - 0.1, top),
+            font(HPos::Right),
+        ),
+        Text::new(
+            "family tasks (pre-registered)",
+            (x + 0.1, top),
+            font(HPos::Left),
+        ),
+    ])?;
+    Ok(())
+}
+
+/// A legend in the column right of a chart across tasks: one marker and label per entry,
+/// `marker` drawing entry `i`'s marker centred at a point.
+fn tasks_legend<'b>(
+    area: &DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    labels: &[&str],
+    top: i32,
+    marker: impl Fn(
+        &DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+        usize,
+        (i32, i32),
+    ) -> Result<(), DrawingAreaErrorKind<std::io::Error>>,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let (w, _) = area.dim_in_pixel();
+    let x = w as i32 - TASKS_LEGEND_W as i32 + 10;
+    let font =
+        TextStyle::from(("sans-serif", 13).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    for (i, label) in labels.iter().enumerate() {
+        let y = top + 24 * i as i32;
+        marker(area, i, (x + 10, y))?;
+        area.draw(&Text::new(label.to_string(), (x + 26, y), font.clone()))?;
+    }
+    Ok(())
 }
 
 /// Across tasks (the paper's Figure 10 over every task): per task, the relative task complexity
@@ -1263,31 +1459,27 @@ pub fn tasks_complexity(
     analysis: &crate::tasks::TasksAnalysis,
 ) -> PlotResult {
     let e = err(path);
-    let root = SVGBackend::new(path, (1000, 560)).into_drawing_area();
+    let root = SVGBackend::new(path, (1100, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
     let n = labels.len().max(1);
     let [lo, hi] = crate::paper::COMPLEXITY_BAND;
+    let y = 0.0..1.1;
     let mut chart = tasks_chart(
         &root,
-        "Relative task complexity of the best early L (circles) and detrimental L (crosses)",
-        labels,
-        0.0..1.05,
+        Some("Relative task complexity of the best early L and of the detrimental L"),
+        n,
+        y.clone(),
         "training-set failure rate relative to L = 0",
+        TASK_LABELS_H,
     )
     .map_err(|m| format!("{}: {m}", path.display()))?;
+    let band = RGBColor(200, 200, 200).mix(0.5);
     chart
         .draw_series(std::iter::once(Rectangle::new(
             [(-0.5, lo), (n as f64 - 0.5, hi)],
-            RGBColor(200, 200, 200).mix(0.5).filled(),
+            band.filled(),
         )))
-        .map_err(&e)?
-        .label(format!("band {lo}–{hi}"))
-        .legend(|(x, y)| {
-            Rectangle::new(
-                [(x, y - 5), (x + 20, y + 5)],
-                RGBColor(200, 200, 200).filled(),
-            )
-        });
+        .map_err(&e)?;
     for (i, t) in analysis.tasks.iter().enumerate() {
         let x = i as f64;
         let style = if t.best_in_band {
@@ -1306,52 +1498,129 @@ pub fn tasks_complexity(
             )
             .map_err(&e)?;
     }
-    legend(&mut chart, SeriesLabelPosition::LowerLeft).map_err(&e)?;
+    origin_divider(&mut chart, analysis, y.clone()).map_err(&e)?;
+    task_labels(&root, &chart, labels, y.start).map_err(&e)?;
+    let band_label = format!("band {lo}–{hi}");
+    tasks_legend(
+        &root,
+        &[
+            "best early L, in the band",
+            "best early L, outside it",
+            "L worse than L = 0 (p < 0.05)",
+            &band_label,
+        ],
+        80,
+        move |a, i, c| match i {
+            0 => a.draw(&Circle::new(c, 7, BLACK.filled())),
+            1 => a.draw(&Circle::new(c, 7, BLACK.stroke_width(2))),
+            2 => a.draw(&Cross::new(c, 6, RED.stroke_width(2))),
+            _ => a.draw(&Rectangle::new(
+                [(c.0 - 10, c.1 - 6), (c.0 + 10, c.1 + 6)],
+                band.filled(),
+            )),
+        },
+    )
+    .map_err(&e)?;
     root.present().map_err(&e)
 }
 
-/// The prediction test per task: the heuristic's L minus the best early L in thresholded
-/// failure rate (percentage points; 0 where it is the best), green where it is not
-/// significantly worse (a hit), red where it is; the naive baseline's hit probability in grey
-/// bars on the right axis' scale (0–1 drawn as 0–the plot's top).
+/// The prediction test per task, in two panels over the same columns. Above: the heuristic's
+/// L minus the best early L in thresholded failure rate (percentage points; 0 where it is the
+/// best), green where it is not significantly worse (a hit), red where it is. Below: the
+/// naive baseline's hit probability (grey bars) beside the heuristic's hit (1) or miss (0).
 pub fn tasks_prediction(
     path: &Path,
     labels: &[String],
     analysis: &crate::tasks::TasksAnalysis,
 ) -> PlotResult {
     let e = err(path);
-    let root = SVGBackend::new(path, (1000, 560)).into_drawing_area();
+    let root = SVGBackend::new(path, (1100, 720)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
+    let (title, body) = root.split_vertically(40);
+    title
+        .draw(&Text::new(
+            "The heuristic's L against the best early L and the naive baseline",
+            (550, 20),
+            TextStyle::from(("sans-serif", 18).into_font())
+                .pos(Pos::new(HPos::Center, VPos::Center)),
+        ))
+        .map_err(&e)?;
+    let (upper, lower) = body.split_vertically(330);
+    let n = labels.len();
     let top = analysis
         .tasks
         .iter()
         .map(|t| t.heuristic_vs_best.0)
         .fold(5.0f64, f64::max)
         * 1.15;
-    let mut chart = tasks_chart(
-        &root,
-        "Heuristic's L minus the best early L (points: green hit, red miss; bars: baseline hit probability × top)",
-        labels,
-        0.0..top,
-        "thresholded failure rate, heuristic − best (pp)",
-    )
-    .map_err(|m| format!("{}: {m}", path.display()))?;
+    let green = RGBColor(0, 150, 0);
+    let mut diff = tasks_chart(&upper, None, n, 0.0..top, "heuristic − best (pp)", 20)
+        .map_err(|m| format!("{}: {m}", path.display()))?;
+    for (i, t) in analysis.tasks.iter().enumerate() {
+        let colour = if t.hit { green } else { RED };
+        diff.draw_series(std::iter::once(Circle::new(
+            (i as f64, t.heuristic_vs_best.0.max(0.0)),
+            6,
+            colour.filled(),
+        )))
+        .map_err(&e)?;
+    }
+    origin_divider(&mut diff, analysis, 0.0..top).map_err(&e)?;
+    let y = 0.0..1.1;
+    let mut hits = tasks_chart(&lower, None, n, y.clone(), "hit probability", TASK_LABELS_H)
+        .map_err(|m| format!("{}: {m}", path.display()))?;
+    let grey = RGBColor(170, 170, 170);
     for (i, t) in analysis.tasks.iter().enumerate() {
         let x = i as f64;
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(x - 0.3, 0.0), (x + 0.3, t.baseline_hit * top)],
-                RGBColor(190, 190, 190).mix(0.6).filled(),
-            )))
-            .map_err(&e)?;
-        let colour = if t.hit { RGBColor(0, 150, 0) } else { RED };
-        chart
-            .draw_series(std::iter::once(Circle::new(
-                (x, t.heuristic_vs_best.0.max(0.0)),
-                6,
-                colour.filled(),
-            )))
-            .map_err(&e)?;
+        hits.draw_series(std::iter::once(Rectangle::new(
+            [(x - 0.3, 0.0), (x + 0.3, t.baseline_hit)],
+            grey.filled(),
+        )))
+        .map_err(&e)?;
+        let (h, colour) = if t.hit { (1.0, green) } else { (0.0, RED) };
+        hits.draw_series(std::iter::once(TriangleMarker::new(
+            (x, h),
+            7,
+            colour.filled(),
+        )))
+        .map_err(&e)?;
     }
+    task_labels(&lower, &hits, labels, y.start).map_err(&e)?;
+    tasks_legend(
+        &upper,
+        &[
+            "heuristic's L is a hit",
+            "heuristic's L is a miss",
+            "(hit: not worse than the",
+            " best, rank-sum p ≥ 0.05)",
+        ],
+        30,
+        move |a, i, c| match i {
+            0 => a.draw(&Circle::new(c, 6, green.filled())),
+            1 => a.draw(&Circle::new(c, 6, RED.filled())),
+            _ => Ok(()),
+        },
+    )
+    .map_err(&e)?;
+    tasks_legend(
+        &lower,
+        &[
+            "naive baseline (L from",
+            " 0.2–0.8): hit probability",
+            "heuristic: hit (1)",
+            "heuristic: miss (0)",
+        ],
+        30,
+        move |a, i, c| match i {
+            0 => a.draw(&Rectangle::new(
+                [(c.0 - 6, c.1 - 8), (c.0 + 6, c.1 + 8)],
+                grey.filled(),
+            )),
+            1 => Ok(()),
+            2 => a.draw(&TriangleMarker::new(c, 7, green.filled())),
+            _ => a.draw(&TriangleMarker::new(c, 7, RED.filled())),
+        },
+    )
+    .map_err(&e)?;
     root.present().map_err(&e)
 }
