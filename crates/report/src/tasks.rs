@@ -178,6 +178,9 @@ pub struct HitTest {
     pub expected: f64,
     /// P(X ≥ hits) for X the baseline's Poisson-binomial number of hits.
     pub p_value: f64,
+    /// The heuristic's misses (`tasks - hits`) whose L lies below the best early L: which way
+    /// it errs, a description after the fact (the pre-registered test is `hits` alone).
+    pub misses_below: usize,
 }
 
 /// `P(X ≥ k)` for `X` a sum of independent Bernoulli(`p[i]`).
@@ -371,6 +374,10 @@ impl TasksAnalysis {
             hits,
             expected: p.iter().sum(),
             p_value: poisson_binomial_tail(&p, hits),
+            misses_below: kept
+                .iter()
+                .filter(|t| !t.hit && t.heuristic.0.value() < t.best.0.value())
+                .count(),
         }
     }
 
@@ -404,8 +411,14 @@ impl TasksAnalysis {
         } else {
             format!(
                 "the heuristic's L is among the best in {} of {} pre-registered tasks (the naive \
-                 baseline: {:.2} expected, exact p = {:.3})",
-                f.hits, f.tasks, f.expected, f.p_value
+                 baseline: {:.2} expected, exact p = {:.3}; in {} of its {} misses its L lies \
+                 below the best)",
+                f.hits,
+                f.tasks,
+                f.expected,
+                f.p_value,
+                f.misses_below,
+                f.tasks - f.hits
             )
         };
         format!(
@@ -484,18 +497,21 @@ impl TasksAnalysis {
         let _ = writeln!(s, "{}\n", self.summary());
         let _ = writeln!(
             s,
-            "| tasks | heuristic's hits | baseline's expected hits | exact p (hits ≥) |\n|---|---|---|---|"
+            "| tasks | heuristic's hits | baseline's expected hits | exact p (hits ≥) | misses with the heuristic's L below the best |\n|---|---|---|---|---|"
         );
-        let _ = writeln!(
-            s,
-            "| family, pre-registered ({}) | {} | {:.2} | {:.3} |",
-            f.tasks, f.hits, f.expected, f.p_value
-        );
-        let _ = writeln!(
-            s,
-            "| all ({}) | {} | {:.2} | {:.3} |\n",
-            a.tasks, a.hits, a.expected, a.p_value
-        );
+        for (group, t) in [("family, pre-registered", &f), ("all", &a)] {
+            let _ = writeln!(
+                s,
+                "| {group} ({}) | {} | {:.2} | {:.3} | {} of {} |",
+                t.tasks,
+                t.hits,
+                t.expected,
+                t.p_value,
+                t.misses_below,
+                t.tasks - t.hits
+            );
+        }
+        s.push('\n');
         let _ = writeln!(
             s,
             "| task | origin | early threshold (%) | best early L (rel. complexity) | detrimental L | heuristic's L (rel. complexity) | heuristic − best (pp, p) | hit | not significantly worse than the best | baseline hit prob. |\n|---|---|---|---|---|---|---|---|---|---|"
@@ -669,6 +685,45 @@ mod tests {
                 .starts_with("2 tasks (1 of the paper, 1 of the family)")
         );
         assert_eq!(analysis.to_csv().lines().count(), 3);
+    }
+
+    #[test]
+    fn the_hit_test_counts_the_misses_whose_l_lies_below_the_best() {
+        // L = 0.5 is the best (ends at 0.1); 0.3 and 0.9 are both worse (0.6).
+        let input = |prediction: f64| TaskInput {
+            task: format!("t{prediction}"),
+            origin: Origin::Family,
+            groups: vec![
+                group("0", 0.3, 8),
+                group("0.3", 0.6, 8),
+                group("0.5", 0.1, 8),
+                group("0.9", 0.6, 8),
+            ],
+            schedules: vec![l(0.0), l(0.3), l(0.5), l(0.9)],
+            thresholds: vec![0.5, 0.4],
+            early: 0.4,
+            complexity: vec![(l(0.0), 1.0), (l(0.3), 0.9), (l(0.5), 0.6), (l(0.9), 0.3)],
+            prediction: Some(l(prediction)),
+            stopped: 0,
+        };
+        let analysis = analyse(&[input(0.3), input(0.9), input(0.5)]).unwrap();
+        let hits: Vec<bool> = analysis.tasks.iter().map(|t| t.hit).collect();
+        assert_eq!(hits, [false, false, true]);
+        let f = analysis.family_test();
+        // Two misses, one below the best (0.3 < 0.5) and one above (0.9).
+        assert_eq!((f.tasks, f.hits, f.misses_below), (3, 1, 1));
+        assert!(
+            analysis
+                .summary()
+                .contains("in 1 of its 2 misses its L lies below the best"),
+            "{}",
+            analysis.summary()
+        );
+        assert!(
+            analysis.to_markdown().contains("| 1 of 2 |"),
+            "{}",
+            analysis.to_markdown()
+        );
     }
 
     #[test]
