@@ -22,9 +22,10 @@
 //! "the second failure rate thresholds" (caption of its Figure 10). Rounded upwards, level 5 is
 //! at least `f`, so L = 0 itself reaches every level. On the paper's five conditions, with this
 //! project's L = 0 curves (archive, table3), level 2 gives 45/50/45/50/50 points for
-//! nao2/nao4/kuka2/kuka4/kuka7 against the paper's 5/25/40/50/50 (pinned by the test
-//! `tests/tasks.rs`): the rule matches the KUKA conditions and not the NAO ones, whose paper
-//! curves fall faster in the first epochs than this project's.
+//! nao2/nao4/kuka2/kuka4/kuka7 (pinned by the test `tests/tasks.rs`) against the paper's
+//! 5/25/40/50/50 (its Table 3): the rule matches kuka4 and kuka7, lies 5 points above kuka2, and does
+//! not match the NAO conditions, whose paper curves fall faster in the first epochs than this
+//! project's.
 
 use crate::paper;
 
