@@ -1384,7 +1384,7 @@ fn task_labels(
 }
 
 /// Where the paper's conditions end and the family begins: a dashed line between the two
-/// groups of columns, each named at the plot's top.
+/// groups of columns, each group named at the plot's top when `named`.
 fn origin_divider(
     chart: &mut ChartContext<
         '_,
@@ -1393,6 +1393,7 @@ fn origin_divider(
     >,
     analysis: &crate::tasks::TasksAnalysis,
     y: std::ops::Range<f64>,
+    named: bool,
 ) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
     let paper = analysis
         .tasks
@@ -1409,6 +1410,9 @@ fn origin_divider(
         4,
         BLACK.stroke_width(1),
     ))?;
+    if !named {
+        return Ok(());
+    }
     let font = |h| TextStyle::from(("sans-serif", 13).into_font()).pos(Pos::new(h, VPos::Top));
     let top = y.end - (y.end - y.start) * 0.01;
     chart.draw_series([
@@ -1498,7 +1502,7 @@ pub fn tasks_complexity(
             )
             .map_err(&e)?;
     }
-    origin_divider(&mut chart, analysis, y.clone()).map_err(&e)?;
+    origin_divider(&mut chart, analysis, y.clone(), true).map_err(&e)?;
     task_labels(&root, &chart, labels, y.start).map_err(&e)?;
     let band_label = format!("band {lo}–{hi}");
     tasks_legend(
@@ -1524,19 +1528,22 @@ pub fn tasks_complexity(
     root.present().map_err(&e)
 }
 
-/// The prediction test per task, in two panels over the same columns. Above: the heuristic's
-/// L minus the best early L in thresholded failure rate (percentage points; 0 where it is the
-/// best), green where it is not significantly worse (a hit), red where it is. Below: the
-/// naive baseline's hit probability (grey bars) beside the heuristic's hit (1) or miss (0).
+/// The prediction test per task, in three panels over the same columns. Top: the L
+/// themselves, the group not significantly worse than the best (grey squares), the best early
+/// L (black ring) and the heuristic's L (green: a hit, inside the group; red: a miss), so that
+/// which way a miss errs can be seen. Middle: the heuristic's L minus the best early L in
+/// thresholded failure rate (percentage points; 0 where it is the best). Bottom: the naive
+/// baseline's hit probability (grey bars) beside the heuristic's hit (1) or miss (0).
 pub fn tasks_prediction(
     path: &Path,
     labels: &[String],
     analysis: &crate::tasks::TasksAnalysis,
 ) -> PlotResult {
     let e = err(path);
-    let root = SVGBackend::new(path, (1100, 720)).into_drawing_area();
+    let root = SVGBackend::new(path, (1100, 1000)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
     let (title, body) = root.split_vertically(40);
+    let (ls, body) = body.split_vertically(300);
     title
         .draw(&Text::new(
             "The heuristic's L against the best early L and the naive baseline",
@@ -1545,7 +1552,7 @@ pub fn tasks_prediction(
                 .pos(Pos::new(HPos::Center, VPos::Center)),
         ))
         .map_err(&e)?;
-    let (upper, lower) = body.split_vertically(330);
+    let (upper, lower) = body.split_vertically(260);
     let n = labels.len();
     let top = analysis
         .tasks
@@ -1554,6 +1561,57 @@ pub fn tasks_prediction(
         .fold(5.0f64, f64::max)
         * 1.15;
     let green = RGBColor(0, 150, 0);
+    let grey = RGBColor(170, 170, 170);
+    let mut l_chart = tasks_chart(&ls, None, n, -0.05..1.1, "ask likelihood L", 20)
+        .map_err(|m| format!("{}: {m}", path.display()))?;
+    for (i, t) in analysis.tasks.iter().enumerate() {
+        let x = i as f64;
+        l_chart
+            .draw_series(t.not_worse.iter().map(|l| {
+                let (cx, cy) = (x, l.value());
+                Rectangle::new(
+                    [(cx - 0.18, cy - 0.022), (cx + 0.18, cy + 0.022)],
+                    grey.filled(),
+                )
+            }))
+            .map_err(&e)?;
+        l_chart
+            .draw_series(std::iter::once(Circle::new(
+                (x, t.best.0.value()),
+                9,
+                BLACK.stroke_width(2),
+            )))
+            .map_err(&e)?;
+        let colour = if t.hit { green } else { RED };
+        l_chart
+            .draw_series(std::iter::once(Circle::new(
+                (x, t.heuristic.0.value()),
+                5,
+                colour.filled(),
+            )))
+            .map_err(&e)?;
+    }
+    origin_divider(&mut l_chart, analysis, -0.05..1.1, true).map_err(&e)?;
+    tasks_legend(
+        &ls,
+        &[
+            "not worse than the best",
+            "the best early L",
+            "heuristic's L: a hit",
+            "heuristic's L: a miss",
+        ],
+        30,
+        move |a, i, c| match i {
+            0 => a.draw(&Rectangle::new(
+                [(c.0 - 8, c.1 - 5), (c.0 + 8, c.1 + 5)],
+                grey.filled(),
+            )),
+            1 => a.draw(&Circle::new(c, 9, BLACK.stroke_width(2))),
+            2 => a.draw(&Circle::new(c, 5, green.filled())),
+            _ => a.draw(&Circle::new(c, 5, RED.filled())),
+        },
+    )
+    .map_err(&e)?;
     let mut diff = tasks_chart(&upper, None, n, 0.0..top, "heuristic − best (pp)", 20)
         .map_err(|m| format!("{}: {m}", path.display()))?;
     for (i, t) in analysis.tasks.iter().enumerate() {
@@ -1565,11 +1623,10 @@ pub fn tasks_prediction(
         )))
         .map_err(&e)?;
     }
-    origin_divider(&mut diff, analysis, 0.0..top).map_err(&e)?;
+    origin_divider(&mut diff, analysis, 0.0..top, false).map_err(&e)?;
     let y = 0.0..1.1;
     let mut hits = tasks_chart(&lower, None, n, y.clone(), "hit probability", TASK_LABELS_H)
         .map_err(|m| format!("{}: {m}", path.display()))?;
-    let grey = RGBColor(170, 170, 170);
     for (i, t) in analysis.tasks.iter().enumerate() {
         let x = i as f64;
         hits.draw_series(std::iter::once(Rectangle::new(
