@@ -753,18 +753,11 @@ mod tests {
 
     /// The x coordinate of the SVG text element that reads `label`.
     fn text_x(svg: &str, label: &str) -> f64 {
-        let at = svg
-            .find(&format!(">\n{label}\n</text>"))
-            .unwrap_or_else(|| panic!("{label} missing"));
-        let tag = &svg[svg[..at].rfind("<text").unwrap()..at];
-        tag.split("x=\"")
-            .nth(1)
-            .unwrap()
-            .split('"')
-            .next()
-            .unwrap()
-            .parse()
-            .unwrap()
+        let tags = text_tags(svg, label);
+        attr(
+            tags.first().unwrap_or_else(|| panic!("{label} missing")),
+            "x",
+        )
     }
 
     #[test]
