@@ -503,21 +503,27 @@ fn spec_inputs(path: &std::path::Path) -> Vec<String> {
         ("schedules", _) if spec.contains_key("complexity_band") => {
             vec!["fig-complexity".to_owned()]
         }
+        // A tasks spec analyses the learning and complexity specs its [tasks] table names.
+        ("tasks", _) => ["learning", "complexity"]
+            .iter()
+            .flat_map(|key| spec["tasks"][key].as_array().unwrap())
+            .map(|s| s.as_str().unwrap().to_owned())
+            .collect(),
         _ => Vec::new(),
     }
 }
 
 /// The tables of the hand-written documents (docs/*.md but the generated RESULTS.md, the README)
 /// that quote the analyses of archived runs, each marked by the line before it. After
-/// `<!-- output: SPEC FILE -->` its header and every row are lines of FILE, which `cargo xtask
-/// reproduce SPEC --no-train` writes (SPEC by its `name` or path; FILE in the spec's paper-scale
-/// folder, or in its own for a table that has no scale). With SPEC `*` each row's first cell
-/// names its spec in backticks, the rest of the row is a line of FILE with `{spec}` read as that
-/// name, and the header is the document's own. After `<!-- output: SPEC FILE | LABEL -->` each
-/// row is `` | `COLUMN` | VALUE | ``: VALUE is the cell of FILE's row LABEL under the heading
-/// COLUMN, in whichever of its tables has that column. A number of such a table cannot outlive
-/// the archive or the analysis that gave it. The quoted specs are analysed once each, by depth
-/// of what they read, on parallel threads.
+/// `<!-- output: SPEC FILE -->` its header and every row (or every line `> LINE` of a block of
+/// such lines) are lines of FILE, which `cargo xtask reproduce SPEC --no-train` writes (SPEC by
+/// its `name` or path; FILE in the spec's paper-scale folder, or in its own for a table that has
+/// no scale). With SPEC `*` each row's first cell names its spec in backticks, the rest of the
+/// row is a line of FILE with `{spec}` read as that name, and the header is the document's own.
+/// After `<!-- output: SPEC FILE | LABEL -->` each row is `` | `COLUMN` | VALUE | ``: VALUE is
+/// the cell of FILE's row LABEL under the heading COLUMN, in whichever of its tables has that
+/// column. A number of such a table cannot outlive the archive or the analysis that gave it. The
+/// quoted specs are analysed once each, by depth of what they read, on parallel threads.
 #[test]
 fn the_documents_quoted_tables_are_the_archives() {
     use std::collections::{BTreeMap, BTreeSet};
@@ -581,18 +587,31 @@ fn the_documents_quoted_tables_are_the_archives() {
             let [spec, file] = marker.split_whitespace().collect::<Vec<_>>()[..] else {
                 panic!("{where_}: want <!-- output: SPEC FILE [| LABEL] -->");
             };
+            // A block of quoted lines (`> LINE`, each a line of FILE), or a table.
+            let said: Vec<String> = lines[i + 1..]
+                .iter()
+                .map_while(|l| l.strip_prefix("> "))
+                .map(str::to_owned)
+                .collect();
             let rows: Vec<String> = lines[i + 1..]
                 .iter()
                 .take_while(|l| l.starts_with('|'))
                 .map(|l| (*l).to_owned())
                 .collect();
-            assert!(rows.len() > 2, "{where_}: no table after the marker");
+            assert!(
+                rows.len() > 2 || !said.is_empty(),
+                "{where_}: no table and no quoted line after the marker"
+            );
+            assert!(
+                said.is_empty() || (spec != "*" && label.is_none()),
+                "{where_}: quoted lines name one spec and no label"
+            );
             quotes.push(Quote {
                 where_,
                 spec: spec.to_owned(),
                 file: file.to_owned(),
                 label,
-                rows,
+                rows: if said.is_empty() { rows } else { said },
             });
         }
     }

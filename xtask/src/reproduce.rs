@@ -642,7 +642,7 @@ mod tests {
         assert_eq!(order.len(), names.len());
         let pos = |n: &str| order.iter().position(|x| x == n).unwrap();
         assert_eq!(&order[..3], ["table1", "table2", "table3"]);
-        assert_eq!(order.last().map(String::as_str), Some("fig-auto-l"));
+        assert_eq!(order.last().map(String::as_str), Some("fig-tasks"));
         for fig in [
             "fig-nao2",
             "fig-nao4",
@@ -653,8 +653,7 @@ mod tests {
             assert!(pos("table3") < pos(fig) && pos(fig) < pos("fig-complexity"));
             assert!(pos("fig-complexity") < pos("fig-auto-l"));
         }
-        // fig-tasks (experiments/tasks/fig-tasks.toml until every run it reads is archived)
-        // comes after everything it reads.
+        // fig-tasks comes after everything it reads.
         let named = |v: &[&str]| v.iter().map(|s| (*s).to_owned()).collect::<Vec<_>>();
         assert_eq!(
             all_order(named(&[

@@ -31,7 +31,7 @@ fn section(spec: &Spec) -> Result<&TasksSection> {
 }
 
 /// Every spec the tasks spec reads: learning specs, then complexity specs.
-fn referenced(spec: &Spec) -> Result<Vec<PathBuf>> {
+pub(crate) fn referenced(spec: &Spec) -> Result<Vec<PathBuf>> {
     let t = section(spec)?;
     t.learning
         .iter()
@@ -71,12 +71,43 @@ pub fn run(
     results: &Path,
     archive: &Arc<Archive>,
 ) -> Result<()> {
-    let root = crate::paths::root();
-    let t = section(spec)?;
     for path in referenced(spec)? {
         eprintln!("--- {} reads {}", spec.name, path.display());
         reproduce::run_spec(&path, args, results, archive)?;
     }
+    let analysis = analyse(spec, results, archive)?;
+    let dir = results.join(&spec.name).join(spec.scale.name());
+    let mut written = Writer::for_spec(spec);
+    let md = analysis.to_markdown();
+    written.write(&dir.join(format!("{}.md", spec.name)), &md)?;
+    written.write(&dir.join(format!("{}.csv", spec.name)), &analysis.to_csv())?;
+    let labels: Vec<String> = analysis.tasks.iter().map(|t| t.task.clone()).collect();
+    written
+        .draw(&dir.join(format!("{}-complexity.svg", spec.name)), |p| {
+            feedfreq_report::plot::tasks_complexity(p, &labels, &analysis)
+        })
+        .map_err(anyhow::Error::msg)?;
+    written
+        .draw(&dir.join(format!("{}-prediction.svg", spec.name)), |p| {
+            feedfreq_report::plot::tasks_prediction(p, &labels, &analysis)
+        })
+        .map_err(anyhow::Error::msg)?;
+    print!("{md}");
+    for f in written.files() {
+        eprintln!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+/// The analysis across tasks, from the referenced specs' runs and analyses already in
+/// `results` (each referenced spec run or analysed there first).
+pub(crate) fn analyse(
+    spec: &Spec,
+    results: &Path,
+    archive: &Arc<Archive>,
+) -> Result<tasks::TasksAnalysis> {
+    let root = crate::paths::root();
+    let t = section(spec)?;
     // Relative complexity per task and L.
     let mut complexity: BTreeMap<String, Vec<(AskLikelihood, f64)>> = BTreeMap::new();
     for name in &t.complexity {
@@ -184,28 +215,7 @@ pub fn run(
     }
     // The spec's order, not the learning specs'.
     inputs.sort_by_key(|i| spec.conditions.iter().position(|c| c.name == i.task));
-    let analysis = tasks::analyse(&inputs)?;
-    let dir = results.join(&spec.name).join(spec.scale.name());
-    let mut written = Writer::for_spec(spec);
-    let md = analysis.to_markdown();
-    written.write(&dir.join(format!("{}.md", spec.name)), &md)?;
-    written.write(&dir.join(format!("{}.csv", spec.name)), &analysis.to_csv())?;
-    let labels: Vec<String> = analysis.tasks.iter().map(|t| t.task.clone()).collect();
-    written
-        .draw(&dir.join(format!("{}-complexity.svg", spec.name)), |p| {
-            feedfreq_report::plot::tasks_complexity(p, &labels, &analysis)
-        })
-        .map_err(anyhow::Error::msg)?;
-    written
-        .draw(&dir.join(format!("{}-prediction.svg", spec.name)), |p| {
-            feedfreq_report::plot::tasks_prediction(p, &labels, &analysis)
-        })
-        .map_err(anyhow::Error::msg)?;
-    print!("{md}");
-    for f in written.files() {
-        eprintln!("wrote {}", f.display());
-    }
-    Ok(())
+    Ok(tasks::analyse(&inputs)?)
 }
 
 #[derive(serde::Deserialize)]

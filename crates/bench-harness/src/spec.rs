@@ -1707,7 +1707,10 @@ mod tests {
 
     #[test]
     fn the_shipped_specs_load_at_both_scales() {
-        // experiments/ and its spec folders (not the hyperparameter files).
+        // experiments/ and its spec folders (not the hyperparameter files). fig-tasks is left
+        // to the end-to-end tests (`reproduce all --status` loads it): it names the robot
+        // files' tasks, whose episode bounds are derived by measuring their reachable sets,
+        // seconds per task.
         let mut paths = Vec::new();
         for dir in [
             "",
@@ -1724,7 +1727,7 @@ mod tests {
         }
         assert!(paths.len() > 15, "{paths:?}");
         for path in paths {
-            if path.extension().is_some_and(|e| e == "toml") {
+            if path.extension().is_some_and(|e| e == "toml") && !path.ends_with("fig-tasks.toml") {
                 for scale in [Scale::Paper, Scale::Quick] {
                     Spec::load(&path, scale, &root())
                         .unwrap_or_else(|e| panic!("{} at {scale:?}: {e}", path.display()));
