@@ -46,17 +46,37 @@ pub const SPECS: [&str; 10] = [
     "fig-capacity",
 ];
 
+/// The analysis across tasks, after [`SPECS`] (it reads table3 and fig-complexity).
+pub const TASKS: &str = "fig-tasks";
+
 pub fn run(args: &DocsArgs) -> Result<()> {
     let start = std::time::Instant::now();
     let results = paths::or_root(args.results.as_deref(), "results/docs");
     let archive = reproduce::open_archive(&paths::root().join("archive"))?;
     let mut outputs = Vec::new();
+    let mut analysed = Vec::new();
     for target in SPECS {
         eprintln!("=== {target}");
         let path = reproduce::project_spec_path(target)?;
         let out = from_archive(&path, &results, &archive).with_context(|| target.to_owned())?;
         outputs.push(out);
+        analysed.push(path);
     }
+    // The analysis across tasks reads the learning and complexity specs it names (table3 and
+    // fig-complexity among them, analysed above).
+    eprintln!("=== {TASKS}");
+    let tasks_spec = Spec::load(
+        &reproduce::project_spec_path(TASKS)?,
+        Scale::Paper,
+        &paths::root(),
+    )?;
+    for path in crate::tasks::referenced(&tasks_spec)? {
+        if !analysed.contains(&path) {
+            from_archive(&path, &results, &archive)
+                .with_context(|| format!("{TASKS} reads {}", path.display()))?;
+        }
+    }
+    let tasks = crate::tasks::analyse(&tasks_spec, &results, &archive).context(TASKS)?;
     let [
         table3,
         complexity,
@@ -83,6 +103,7 @@ pub fn run(args: &DocsArgs) -> Result<()> {
         budgets: budgets.effects.as_ref(),
         auto_l: auto_l.schedules.as_ref(),
         capacity: capacity.effects.as_ref(),
+        tasks: Some(&tasks),
     };
     let text = study.to_markdown();
     let to = paths::or_root(args.out.as_deref(), "docs/RESULTS.md");

@@ -4,8 +4,9 @@
 //! that decide it and how many other readings of the learner and other hyperparameter sets
 //! give the paper's verdict; Table 3's cell-by-cell agreement; and the answers to the
 //! questions the paper leaves open (statistics, advice quality, budgets, automatic L,
-//! capacity), one line each. [`Study::to_markdown`] is `docs/RESULTS.md` (`cargo xtask
-//! docs`); [`verdict_lines`] ends `cargo xtask reproduce table3`.
+//! capacity, the initial-L heuristic across tasks), one line each. [`Study::to_markdown`] is
+//! `docs/RESULTS.md` (`cargo xtask docs`); [`verdict_lines`] ends `cargo xtask reproduce
+//! table3`.
 //!
 //! Every number comes from the typed analysis results it is given; nothing is typed here but
 //! the paper's statements and where they stand.
@@ -16,6 +17,7 @@ use crate::conclusions::{
 };
 use crate::paper::PaperComparison;
 use crate::table_order::first_appearance;
+use crate::tasks::TasksAnalysis;
 use std::fmt::Write as _;
 
 /// The paper's five conditions, in Table 3's order.
@@ -352,6 +354,8 @@ pub struct Study<'a> {
     pub auto_l: Option<&'a ScheduleComparison>,
     /// `fig-capacity`.
     pub capacity: Option<&'a EffectAnalysis>,
+    /// `fig-tasks`: the paper's heuristic across the paper's tasks and the task family.
+    pub tasks: Option<&'a TasksAnalysis>,
 }
 
 fn sets_agreeing(a: Option<&EffectAnalysis>) -> Vec<(&'static str, Agreeing)> {
@@ -615,6 +619,12 @@ impl Study<'_> {
         }
         if let Some(line) = self.capacity.and_then(capacity_line) {
             out.push(line);
+        }
+        if let Some(t) = self.tasks {
+            out.push(format!(
+                "Initial-L heuristic across tasks (`fig-tasks`, docs/TASKS.md): {}.",
+                t.summary()
+            ));
         }
         out
     }
