@@ -18,6 +18,14 @@ pub(crate) fn trimmed_mean(x: &[f64], cut: usize) -> f64 {
     }
     let mut sorted = x.to_vec();
     sorted.sort_by(f64::total_cmp);
+    trimmed_mean_of_sorted(&sorted, cut)
+}
+
+/// [`trimmed_mean`] of a sample already sorted by `total_cmp` (and free of NaN).
+pub(crate) fn trimmed_mean_of_sorted(sorted: &[f64], cut: usize) -> f64 {
+    if sorted.len() <= 2 * cut {
+        return f64::NAN;
+    }
     let kept = &sorted[cut..sorted.len() - cut];
     kept.iter().sum::<f64>() / kept.len() as f64
 }

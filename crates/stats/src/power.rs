@@ -5,7 +5,7 @@
 //! reliably.
 
 use crate::bootstrap::draw_index;
-use crate::rank_sum::rank_sum;
+use crate::rank_sum::{RankedPool, rank_sum_z, two_sided_normal};
 use crate::summary::{StatsError, check};
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
@@ -53,23 +53,26 @@ pub fn rank_sum_power(
             "power needs n > 0 and simulations > 0".into(),
         ));
     }
+    // Each experiment is `scipy.stats.ranksums` of n draws from x against n from y, drawn in
+    // that order from one stream; the pool ranks them by counting (the same bits as ranking
+    // the drawn values, `RankedPool`).
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-    let (mut a, mut b) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut pool = RankedPool::new(x, y);
     let mut hits = 0usize;
     for _ in 0..config.simulations {
-        draw(&mut rng, x, n, &mut a);
-        draw(&mut rng, y, n, &mut b);
-        if rank_sum(&a, &b)?.p_value < config.alpha {
+        pool.clear();
+        for _ in 0..n {
+            pool.draw_x(draw_index(&mut rng, x.len()));
+        }
+        for _ in 0..n {
+            pool.draw_y(draw_index(&mut rng, y.len()));
+        }
+        let z = rank_sum_z(pool.rank_sum_of_x(), n, n);
+        if two_sided_normal(z) < config.alpha {
             hits += 1;
         }
     }
     Ok(hits as f64 / config.simulations as f64)
-}
-
-/// `n` draws with replacement from `x` into `out`.
-fn draw(rng: &mut ChaCha8Rng, x: &[f64], n: usize, out: &mut Vec<f64>) {
-    out.clear();
-    out.extend((0..n).map(|_| x[draw_index(rng, x.len())]));
 }
 
 /// The smallest number of agents per group (2 ..= `config.max_agents`) whose simulated power
@@ -107,6 +110,38 @@ pub fn agents_for_power(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rank_sum::rank_sum;
+
+    /// The simulation as written first: draw the values, then rank them with `rank_sum`.
+    fn power_by_sorting(x: &[f64], y: &[f64], n: usize, config: &PowerConfig) -> f64 {
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        let mut hits = 0usize;
+        for _ in 0..config.simulations {
+            let a: Vec<f64> = (0..n).map(|_| x[draw_index(&mut rng, x.len())]).collect();
+            let b: Vec<f64> = (0..n).map(|_| y[draw_index(&mut rng, y.len())]).collect();
+            if rank_sum(&a, &b).unwrap().p_value < config.alpha {
+                hits += 1;
+            }
+        }
+        hits as f64 / config.simulations as f64
+    }
+
+    #[test]
+    fn counting_ranks_gives_the_power_of_ranking_the_drawn_values() {
+        // Failure rates with ties (multiples of 1/20), a signed zero, and distinct values.
+        let x: Vec<f64> = (0..20).map(|i| f64::from(i % 6) / 20.0).collect();
+        let mut y: Vec<f64> = (0..17).map(|i| f64::from(i % 9 + 2) / 20.0).collect();
+        y.extend([-0.0, 0.0, 0.123]);
+        for (n, seed) in [(2, 0), (7, 1), (20, 2), (53, 3)] {
+            let config = PowerConfig {
+                simulations: 300,
+                seed,
+                ..PowerConfig::default()
+            };
+            let want = power_by_sorting(&x, &y, n, &config);
+            assert_eq!(rank_sum_power(&x, &y, n, &config).unwrap(), want, "n = {n}");
+        }
+    }
 
     #[test]
     fn no_effect_has_power_alpha_and_separated_samples_need_few_agents() {

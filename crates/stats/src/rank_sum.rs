@@ -49,9 +49,88 @@ pub(crate) fn pooled_ranks(x: &[f64], y: &[f64]) -> (Vec<f64>, Vec<usize>) {
     (ranks, ties)
 }
 
+/// Two fixed samples pooled and ranked once, for rank statistics of many draws with replacement
+/// from them (power simulation, bootstrap resamples): each drawn value is counted in its tie
+/// group of the pool, and the rank sum of the x draws is read off the counts, O(draws + groups)
+/// per draw and no allocation, where [`pooled_ranks`] sorts every draw.
+///
+/// Equal to [`pooled_ranks`] on the drawn values bit for bit: both group values by `==` after a
+/// `total_cmp` sort, give group members the mid-rank of its positions, and every partial sum of
+/// mid-ranks is a multiple of ½ far below 2⁵³, so the order of summation cannot change it.
+pub(crate) struct RankedPool {
+    /// The tie group (in ascending order of value) of each value of x, then of each of y.
+    group_of_x: Vec<usize>,
+    group_of_y: Vec<usize>,
+    /// Draws of x and of y per group since the last [`RankedPool::clear`].
+    drawn_x: Vec<u64>,
+    drawn_y: Vec<u64>,
+}
+
+impl RankedPool {
+    pub(crate) fn new(x: &[f64], y: &[f64]) -> Self {
+        let pooled: Vec<f64> = x.iter().chain(y).copied().collect();
+        let mut order: Vec<usize> = (0..pooled.len()).collect();
+        order.sort_by(|&a, &b| pooled[a].total_cmp(&pooled[b]));
+        let mut group = vec![0; pooled.len()];
+        let mut groups = 0;
+        for (pos, &k) in order.iter().enumerate() {
+            if pos > 0 && pooled[k] != pooled[order[pos - 1]] {
+                groups += 1;
+            }
+            group[k] = groups;
+        }
+        let groups = if pooled.is_empty() { 0 } else { groups + 1 };
+        let group_of_y = group.split_off(x.len());
+        RankedPool {
+            group_of_x: group,
+            group_of_y,
+            drawn_x: vec![0; groups],
+            drawn_y: vec![0; groups],
+        }
+    }
+
+    /// Forgets the draws.
+    pub(crate) fn clear(&mut self) {
+        self.drawn_x.fill(0);
+        self.drawn_y.fill(0);
+    }
+
+    /// Draws the value `x[i]`.
+    pub(crate) fn draw_x(&mut self, i: usize) {
+        self.drawn_x[self.group_of_x[i]] += 1;
+    }
+
+    /// Draws the value `y[j]`.
+    pub(crate) fn draw_y(&mut self, j: usize) {
+        self.drawn_y[self.group_of_y[j]] += 1;
+    }
+
+    /// The sum of the mid-ranks of the x draws among all draws.
+    pub(crate) fn rank_sum_of_x(&self) -> f64 {
+        let (mut below, mut r1) = (0u64, 0.0);
+        for (&a, &b) in self.drawn_x.iter().zip(&self.drawn_y) {
+            let tied = a + b;
+            if tied > 0 {
+                // Positions below..below+tied (0-based) share the mean of ranks below+1 ..= below+tied.
+                let mid = (2 * below + 1 + tied) as f64 / 2.0;
+                r1 += a as f64 * mid;
+                below += tied;
+            }
+        }
+        r1
+    }
+}
+
+/// z of the rank sum `r1` of n₁ values among n₁ + n₂ (no tie or continuity correction).
+pub(crate) fn rank_sum_z(r1: f64, n1: usize, n2: usize) -> f64 {
+    let (n1, n2) = (n1 as f64, n2 as f64);
+    let expected = n1 * (n1 + n2 + 1.0) / 2.0;
+    (r1 - expected) / (n1 * n2 * (n1 + n2 + 1.0) / 12.0).sqrt()
+}
+
 /// Two-sided p-value of a standard normal statistic: `2 · sf(|z|)` (the survival function keeps
 /// precision in the far tail).
-fn two_sided_normal(z: f64) -> f64 {
+pub(crate) fn two_sided_normal(z: f64) -> f64 {
     (2.0 * Normal::standard().sf(z.abs())).min(1.0)
 }
 
@@ -62,11 +141,9 @@ fn two_sided_normal(z: f64) -> f64 {
 pub fn rank_sum(x: &[f64], y: &[f64]) -> Result<TestResult, StatsError> {
     check(x, "x")?;
     check(y, "y")?;
-    let (n1, n2) = (x.len() as f64, y.len() as f64);
     let (ranks, _) = pooled_ranks(x, y);
     let r1: f64 = ranks[..x.len()].iter().sum();
-    let expected = n1 * (n1 + n2 + 1.0) / 2.0;
-    let z = (r1 - expected) / (n1 * n2 * (n1 + n2 + 1.0) / 12.0).sqrt();
+    let z = rank_sum_z(r1, x.len(), y.len());
     Ok(TestResult {
         statistic: z,
         p_value: two_sided_normal(z),
@@ -187,6 +264,30 @@ mod tests {
         fn p_values_are_probabilities((x, y) in samples()) {
             for r in [rank_sum(&x, &y).unwrap(), mann_whitney_u(&x, &y).unwrap()] {
                 prop_assert!((0.0..=1.0).contains(&r.p_value), "{r:?}");
+            }
+        }
+
+        #[test]
+        fn a_ranked_pool_counts_the_rank_sum_of_sorting_its_draws(
+            (x, y) in samples(),
+            picks in proptest::collection::vec((0usize..1000, 0usize..1000), 1..60),
+        ) {
+            // Rounded to a coarse grid, so that draws tie often.
+            let coarse = |v: &Vec<f64>| v.iter().map(|a| (a / 25.0).round()).collect::<Vec<_>>();
+            let (x, y) = (coarse(&x), coarse(&y));
+            let mut pool = RankedPool::new(&x, &y);
+            let split = picks.len() / 2 + 1;
+            let (a, b): (Vec<f64>, Vec<f64>) = (
+                picks[..split].iter().map(|&(i, _)| x[i % x.len()]).collect(),
+                picks[split..].iter().map(|&(_, j)| y[j % y.len()]).collect(),
+            );
+            for _ in 0..2 {
+                pool.clear();
+                picks[..split].iter().for_each(|&(i, _)| pool.draw_x(i % x.len()));
+                picks[split..].iter().for_each(|&(_, j)| pool.draw_y(j % y.len()));
+                let (ranks, _) = pooled_ranks(&a, &b);
+                let want: f64 = ranks[..a.len()].iter().sum();
+                prop_assert_eq!(pool.rank_sum_of_x().to_bits(), want.to_bits());
             }
         }
 
