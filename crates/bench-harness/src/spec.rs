@@ -1707,10 +1707,9 @@ mod tests {
 
     #[test]
     fn the_shipped_specs_load_at_both_scales() {
-        // experiments/ and its spec folders (not the hyperparameter files). fig-tasks is left
-        // to the end-to-end tests (`reproduce all --status` loads it): it names the robot
-        // files' tasks, whose episode bounds are derived by measuring their reachable sets,
-        // seconds per task.
+        // experiments/ and its spec folders (not the hyperparameter files); fig-tasks names
+        // the robot files' tasks.
+        feedfreq_kinematics::robot::register_dir(&root().join("experiments/robots")).unwrap();
         let mut paths = Vec::new();
         for dir in [
             "",
@@ -1727,7 +1726,7 @@ mod tests {
         }
         assert!(paths.len() > 15, "{paths:?}");
         for path in paths {
-            if path.extension().is_some_and(|e| e == "toml") && !path.ends_with("fig-tasks.toml") {
+            if path.extension().is_some_and(|e| e == "toml") {
                 for scale in [Scale::Paper, Scale::Quick] {
                     Spec::load(&path, scale, &root())
                         .unwrap_or_else(|e| panic!("{} at {scale:?}: {e}", path.display()));

@@ -113,27 +113,43 @@ impl Task {
         self.goal_radius
     }
 
-    /// The condition, with episode bounds from the file or, where it has none, derived by
-    /// Table 1's rules (which measure the reachable set: seconds for a 3-D task).
-    fn condition(&self) -> Condition {
-        let mut cond = Condition::from_parts(
+    /// Steps_max and N_train as the file gives them (`None` where it leaves them to Table 1's
+    /// rules).
+    pub fn stated_bounds(&self) -> (Option<usize>, Option<usize>) {
+        (self.steps_max, self.n_train)
+    }
+
+    /// Steps_max and N_train by Table 1's rules ([`boundary::derive`] with
+    /// [`MeasureSettings::for_table`]), whatever the file states: this measures the reachable
+    /// set, seconds for a 3-D task. N_train is at least 1.
+    pub fn derived_bounds(&self) -> (usize, usize) {
+        let cond = self.condition_with(1, 1);
+        let d = boundary::derive(&cond, MeasureSettings::for_table(&cond));
+        (d.steps_max as usize, (d.n_train as usize).max(1))
+    }
+
+    fn condition_with(&self, steps_max: usize, n_train: usize) -> Condition {
+        Condition::from_parts(
             &self.name,
             Chain::Serial(self.chain.clone()),
             &self.active,
             self.rest,
             self.task_space,
             self.goal_radius,
-            self.steps_max.unwrap_or(1),
-            self.n_train.unwrap_or(1),
-        );
-        if self.steps_max.is_none() || self.n_train.is_none() {
-            let d = boundary::derive(&cond, MeasureSettings::for_table(&cond));
-            cond = cond.with_episode_bounds(
-                self.steps_max.unwrap_or(d.steps_max as usize),
-                self.n_train.unwrap_or((d.n_train as usize).max(1)),
-            );
+            steps_max,
+            n_train,
+        )
+    }
+
+    /// The condition, with episode bounds from the file or, where it has none, derived.
+    fn condition(&self) -> Condition {
+        match (self.steps_max, self.n_train) {
+            (Some(steps_max), Some(n_train)) => self.condition_with(steps_max, n_train),
+            (steps_max, n_train) => {
+                let derived = self.derived_bounds();
+                self.condition_with(steps_max.unwrap_or(derived.0), n_train.unwrap_or(derived.1))
+            }
         }
-        cond
     }
 }
 
