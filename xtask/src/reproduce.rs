@@ -184,8 +184,9 @@ fn available_specs() -> Vec<String> {
 }
 
 /// The order `all` runs the specs in: the tables first, so that table3 trains each condition's
-/// runs once and the figures take them from `shared-runs`; `fig-complexity` last, because its
-/// marks come from table3 (or the `fig-<condition>` specs) of the same scale.
+/// runs once and the figures take them from `shared-runs`; then the other specs; then the ones
+/// that read other specs' results of the same scale, each after what it reads: `fig-complexity`
+/// (its marks come from table3 or the `fig-<condition>` specs), `fig-auto-l`, `fig-tasks`.
 fn all_order(mut names: Vec<String>) -> Vec<String> {
     // fig-complexity reads the learning grids' effect tables; fig-auto-l reads fig-complexity's
     // relative complexities (its `complexity_band`); fig-tasks reads table3 and fig-complexity
