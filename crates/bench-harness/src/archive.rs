@@ -383,6 +383,50 @@ fn digest_mismatch(contents: &BatchContents) -> Option<(String, String)> {
     None
 }
 
+/// [`read_contents`] of each file, in order. Reading (decompressing, decoding, digesting) is
+/// most of opening an archive, and batches are independent: they are read on up to as many
+/// threads as the machine offers, each taking the next unread file. What `Archive::open` does
+/// with them happens afterwards, in file order, so the archive is the same for any number of
+/// threads.
+fn read_all(files: &[PathBuf]) -> Vec<Result<BatchContents, ArchiveError>> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let threads = std::thread::available_parallelism()
+        .map_or(1, std::num::NonZero::get)
+        .clamp(1, files.len().max(1));
+    let next = AtomicUsize::new(0);
+    let read: Vec<Vec<(usize, Result<BatchContents, ArchiveError>)>> = std::thread::scope(|s| {
+        let readers: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(path) = files.get(i) else { break };
+                        mine.push((i, read_contents(path)));
+                    }
+                    mine
+                })
+            })
+            .collect();
+        readers
+            .into_iter()
+            .map(|r| {
+                r.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
+            .collect()
+    });
+    let mut ordered: Vec<Option<Result<BatchContents, ArchiveError>>> =
+        files.iter().map(|_| None).collect();
+    for (i, contents) in read.into_iter().flatten() {
+        ordered[i] = Some(contents);
+    }
+    ordered
+        .into_iter()
+        .map(|c| c.expect("every file is taken by one reader"))
+        .collect()
+}
+
 /// Reads one batch without checking its digests.
 fn read_contents(path: &Path) -> Result<BatchContents, ArchiveError> {
     let file = std::fs::File::open(path).map_err(|e| io(path, e))?;
@@ -591,8 +635,8 @@ impl Archive {
                 ));
             }
         }
-        for path in files {
-            let contents = read_contents(&path)?;
+        for (path, contents) in files.iter().cloned().zip(read_all(&files)) {
+            let contents = contents?;
             let header = contents.header.clone();
             if header.numerics != crate::NUMERICS_VERSION {
                 archive.stale.push(StaleBatch {
