@@ -394,7 +394,7 @@ fn read_all(files: &[PathBuf]) -> Vec<Result<BatchContents, ArchiveError>> {
         .map_or(1, std::num::NonZero::get)
         .clamp(1, files.len().max(1));
     let next = AtomicUsize::new(0);
-    let read: Vec<Vec<(usize, Result<BatchContents, ArchiveError>)>> = std::thread::scope(|s| {
+    let mut read: Vec<(usize, Result<BatchContents, ArchiveError>)> = std::thread::scope(|s| {
         let readers: Vec<_> = (0..threads)
             .map(|_| {
                 s.spawn(|| {
@@ -410,21 +410,14 @@ fn read_all(files: &[PathBuf]) -> Vec<Result<BatchContents, ArchiveError>> {
             .collect();
         readers
             .into_iter()
-            .map(|r| {
+            .flat_map(|r| {
                 r.join()
                     .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
             })
             .collect()
     });
-    let mut ordered: Vec<Option<Result<BatchContents, ArchiveError>>> =
-        files.iter().map(|_| None).collect();
-    for (i, contents) in read.into_iter().flatten() {
-        ordered[i] = Some(contents);
-    }
-    ordered
-        .into_iter()
-        .map(|c| c.expect("every file is taken by one reader"))
-        .collect()
+    read.sort_unstable_by_key(|(i, _)| *i);
+    read.into_iter().map(|(_, contents)| contents).collect()
 }
 
 /// Reads one batch without checking its digests.

@@ -180,13 +180,7 @@ impl Bootstrap {
         let (n, m) = (x.len(), y.len());
         let mut pool = RankedPool::new(x, y);
         self.interval_of_draws(&[x, y], probability_of_improvement(x, y), |rng| {
-            pool.clear();
-            for _ in 0..n {
-                pool.draw_x(draw_index(rng, n));
-            }
-            for _ in 0..m {
-                pool.draw_y(draw_index(rng, m));
-            }
+            pool.redraw(rng, n, m);
             let u1 = pool.rank_sum_of_x() - (n * (n + 1)) as f64 / 2.0;
             u1 / (n * m) as f64
         })

@@ -4,7 +4,6 @@
 //! such n. The paper runs 20 agents per L; this says which of its cells that number detects
 //! reliably.
 
-use crate::bootstrap::draw_index;
 use crate::rank_sum::{RankedPool, rank_sum_z, two_sided_normal};
 use crate::summary::{StatsError, check};
 use rand_chacha::ChaCha8Rng;
@@ -60,13 +59,7 @@ pub fn rank_sum_power(
     let mut pool = RankedPool::new(x, y);
     let mut hits = 0usize;
     for _ in 0..config.simulations {
-        pool.clear();
-        for _ in 0..n {
-            pool.draw_x(draw_index(&mut rng, x.len()));
-        }
-        for _ in 0..n {
-            pool.draw_y(draw_index(&mut rng, y.len()));
-        }
+        pool.redraw(&mut rng, n, n);
         let z = rank_sum_z(pool.rank_sum_of_x(), n, n);
         if two_sided_normal(z) < config.alpha {
             hits += 1;
@@ -110,6 +103,7 @@ pub fn agents_for_power(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bootstrap::draw_index;
     use crate::rank_sum::rank_sum;
 
     /// The simulation as written first: draw the values, then rank them with `rank_sum`.

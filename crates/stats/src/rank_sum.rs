@@ -13,7 +13,9 @@
 //! `mannwhitneyu` enumerates combinations in its exact path (it hangs for 5 vs 1000 values) and
 //! takes p as `1 − cdf`, losing precision below 1e-16. Distributions come from statrs.
 
+use crate::bootstrap::draw_index;
 use crate::summary::{StatsError, check};
+use rand_chacha::ChaCha8Rng;
 use statrs::distribution::{ContinuousCDF, Normal};
 
 /// A test statistic and its two-sided p-value, named as SciPy names them.
@@ -86,6 +88,19 @@ impl RankedPool {
             group_of_y,
             drawn_x: vec![0; groups],
             drawn_y: vec![0; groups],
+        }
+    }
+
+    /// Forgets the draws, then draws `n` values of x and then `m` of y with replacement from
+    /// `rng` (in that order, each as `bootstrap::draw_index`).
+    pub(crate) fn redraw(&mut self, rng: &mut ChaCha8Rng, n: usize, m: usize) {
+        self.clear();
+        let (nx, ny) = (self.group_of_x.len(), self.group_of_y.len());
+        for _ in 0..n {
+            self.draw_x(draw_index(rng, nx));
+        }
+        for _ in 0..m {
+            self.draw_y(draw_index(rng, ny));
         }
     }
 
