@@ -168,6 +168,32 @@ pub fn open_archive(dir: &Path) -> Result<Arc<Archive>> {
     Ok(Arc::new(archive))
 }
 
+/// The run archive of a command, read the first time the command needs it, then kept: a spec
+/// that fails to load is reported before the archive's batches are read and checked (most of
+/// a failing command's time), and Tables 1 and 2, which take no runs, never read it.
+pub struct ArchiveOnce {
+    dir: PathBuf,
+    archive: std::sync::OnceLock<Arc<Archive>>,
+}
+
+impl ArchiveOnce {
+    pub fn new(dir: PathBuf) -> ArchiveOnce {
+        ArchiveOnce {
+            dir,
+            archive: std::sync::OnceLock::new(),
+        }
+    }
+
+    /// The archive, read on the first call.
+    pub fn get(&self) -> Result<&Arc<Archive>> {
+        if let Some(archive) = self.archive.get() {
+            return Ok(archive);
+        }
+        let archive = open_archive(&self.dir)?;
+        Ok(self.archive.get_or_init(|| archive))
+    }
+}
+
 /// Spec names in `experiments/`, sorted.
 fn available_specs() -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(paths::root().join("experiments"))
@@ -259,7 +285,7 @@ pub fn regenerate(spec: &Path, results: &Path) -> Result<()> {
 
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let results = paths::or_root(args.results.as_deref(), "results");
-    let archive = open_archive(&paths::or_root(args.archive.as_deref(), "archive"))?;
+    let archive = ArchiveOnce::new(paths::or_root(args.archive.as_deref(), "archive"));
     let run_spec =
         |p: &Path, args: &ReproduceArgs, results: &Path| run_spec(p, args, results, &archive);
     match args.target.as_str() {
@@ -270,7 +296,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             for name in &names {
                 eprintln!("=== {name}");
                 let spec = Spec::load(&spec_path(name)?, scale, &paths::root())?;
-                to_train += status(&spec, args, &results, &archive)?;
+                to_train += status(&spec, args, &results, archive.get()?)?;
             }
             println!(
                 "all ({} scale): {} targets, {to_train} runs to train",
@@ -308,12 +334,12 @@ pub(crate) fn run_spec(
     path: &Path,
     args: &ReproduceArgs,
     results: &Path,
-    archive: &Arc<Archive>,
+    archive: &ArchiveOnce,
 ) -> Result<()> {
     let scale = Scale::of_name(&args.scale).map_err(anyhow::Error::msg)?;
     let spec = Spec::load(path, scale, &paths::root())?;
     if args.status {
-        return status(&spec, args, results, archive).map(|_| ());
+        return status(&spec, args, results, archive.get()?).map(|_| ());
     }
     if spec.kind == Kind::Tasks {
         return crate::tasks::run(&spec, args, results, archive);
@@ -332,7 +358,7 @@ pub(crate) fn run_spec(
         report_written(written.files());
         return Ok(());
     }
-    let study = Study::of(spec, results, Arc::clone(archive));
+    let study = Study::of(spec, results, Arc::clone(archive.get()?));
     let spec = study.spec();
     if let Some(n) = args.verify {
         verify(&study, n, args.verify_seed, args.jobs)?;

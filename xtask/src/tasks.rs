@@ -69,13 +69,13 @@ pub fn run(
     spec: &Spec,
     args: &ReproduceArgs,
     results: &Path,
-    archive: &Arc<Archive>,
+    archive: &reproduce::ArchiveOnce,
 ) -> Result<()> {
     for path in referenced(spec)? {
         eprintln!("--- {} reads {}", spec.name, path.display());
         reproduce::run_spec(&path, args, results, archive)?;
     }
-    let analysis = analyse(spec, results, archive)?;
+    let analysis = analyse(spec, results, archive.get()?)?;
     let dir = results.join(&spec.name).join(spec.scale.name());
     let mut written = Writer::for_spec(spec);
     let md = analysis.to_markdown();
