@@ -354,6 +354,7 @@ fn a_damaged_run_file_is_set_aside_and_retrained() {
 /// paper-scale runs and fails unless they come out bit for bit, so a change that moves a bit of
 /// the learner without a numerics bump cannot land.
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_committed_archive_reproduces_bit_for_bit() {
     let archive = Archive::open(&root().join("archive")).unwrap();
     let scratch = Scratch::new("committed");
@@ -381,6 +382,7 @@ fn the_committed_archive_reproduces_bit_for_bit() {
 /// runs in the committed archive, so on a fresh clone the whole study trains nothing. A new
 /// target lands together with its archived runs.
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn every_paper_scale_target_is_archived() {
     let scratch = Scratch::new("all-status");
     let out = run_ok(

@@ -85,6 +85,7 @@ fn effect_sizes_stay_in_their_bands() {
 pub const PAPER_GOLDEN: [(&str, u64); 1] = [("table3", 1100)];
 
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_archived_study_gives_the_golden_paper_scale_tables() {
     // `cargo xtask bless` rewrites every file of tests/golden/paper: they are this list.
     let mut files: Vec<String> = std::fs::read_dir(root().join("tests/golden/paper"))
@@ -116,6 +117,7 @@ fn the_archived_study_gives_the_golden_paper_scale_tables() {
 /// reproduce` writes for it is `tests/golden/study-nao2/`, which the pytest suite compares
 /// `feedfreq.Study`'s files with, byte for byte (`cargo xtask bless` rewrites it).
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn python_studys_golden_is_the_clis() {
     let scratch = Scratch::new("python-study");
     let spec = root().join("crates/py/tests/data/study-nao2.toml");
@@ -142,6 +144,7 @@ fn python_studys_golden_is_the_clis() {
 /// against Table 3, the count docs/FIDELITY.md's remaining disagreements cite (8 → 25 agreeing
 /// cells, 18 gained and 1 lost; the 10 % row from L = 0.5 and the whole 5 % row come to agree).
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn moves_counts_the_cells_a_change_turns_against_the_paper() {
     let scratch = Scratch::new("moves");
     let out = crate::common::xtask()
@@ -191,8 +194,10 @@ fn moves_counts_the_cells_a_change_turns_against_the_paper() {
 /// The figures in docs/ are this code's drawing of the archived runs (`cargo xtask figures`
 /// rewrites them; its manifest says where each comes from): checked for the cheap specs, a
 /// few seconds each, so that a change to the analysis or the plots that moves a documented
-/// figure cannot land without the figure.
+/// figure cannot land without the figure. All of them (`cargo xtask figures --check`) take
+/// about two minutes in the release build.
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_docs_figures_are_the_archived_runs_drawn_by_this_code() {
     let scratch = Scratch::new("figures");
     let out = crate::common::xtask()
@@ -279,6 +284,7 @@ fn figures_refuse_what_the_archive_cannot_give_and_say_which_runs_lack() {
 /// rewrites it): a change to a check, the analysis or the archive that moves a number of it
 /// cannot land without the document.
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_results_document_is_the_archives_verdict() {
     let scratch = Scratch::new("results-doc");
     let out = xtask()
@@ -306,6 +312,7 @@ fn number_after(text: &str, prefix: &str) -> Option<usize> {
 /// the archived runs here) and the conclusion counts of docs/RESULTS.md (which `cargo xtask
 /// docs --check` holds to the archive in CI).
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_readme_states_the_verdict_the_code_computes() {
     let scratch = Scratch::new("readme-verdict");
     let out = run_ok(
@@ -369,6 +376,7 @@ fn the_readme_states_the_verdict_the_code_computes() {
 /// The agreement of each step-axis reading with Table 3 that docs/STEP-AXIS.md states (its
 /// table "runs, step axis"), as the code computes it from the archived runs.
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_step_axis_agreement_table_is_the_archives() {
     let doc = std::fs::read_to_string(root().join("docs/STEP-AXIS.md")).unwrap();
     // Row label → the specs (nao2, kuka2, kuka4, kuka7) it reads; none: not run ("—").
@@ -525,6 +533,7 @@ fn spec_inputs(path: &std::path::Path) -> Vec<String> {
 /// column. A number of such a table cannot outlive the archive or the analysis that gave it. The
 /// quoted specs are analysed once each, by depth of what they read, on parallel threads.
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_documents_quoted_tables_are_the_archives() {
     use std::collections::{BTreeMap, BTreeSet};
     use std::path::PathBuf;
@@ -767,6 +776,7 @@ fn the_documents_quoted_tables_are_the_archives() {
 /// rose later, the sets with a stuck agent, and the sets' mean failure rate at the horizon and
 /// after the last epoch (percent).
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_rank_bands_of_the_horizon_specs_are_the_archives() {
     let doc = std::fs::read_to_string(root().join("docs/SETS.md")).unwrap();
     let lines: Vec<&str> = doc.lines().collect();
@@ -854,6 +864,7 @@ fn the_rank_bands_of_the_horizon_specs_are_the_archives() {
 /// REPRODUCING's runtimes, PERFORMANCE's wall time) are the archived runs' last
 /// `cumulative_steps`, summed: table3's total and each condition's grid.
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_documented_step_counts_are_the_archives() {
     let scratch = Scratch::new("step-counts");
     run_ok(

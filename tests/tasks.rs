@@ -6,6 +6,7 @@ use crate::common::{Scratch, reproduce};
 /// The rule's levels of the paper's five conditions, from this project's archived table3 L = 0
 /// runs: the early level (the second) is 45/50/45/50/50 points where the paper's is 5/25/40/50/50.
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_threshold_rule_on_the_paper_conditions_gives_the_documented_levels() {
     let scratch = Scratch::new("rule-on-paper");
     let spec = scratch.path().join("rule-on-paper.toml");
@@ -49,6 +50,7 @@ fn the_threshold_rule_on_the_paper_conditions_gives_the_documented_levels() {
 /// L at the paper's early thresholds, the heuristic's L picked after the fact from
 /// fig-complexity, and whether it lands among the L not significantly worse than the best.
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_tasks_analysis_reads_the_paper_conditions_from_the_archive() {
     let scratch = Scratch::new("tasks-paper");
     let spec = scratch.path().join("paper-tasks.toml");
@@ -144,6 +146,7 @@ fn a_tasks_spec_without_an_early_threshold_for_listed_thresholds_is_refused() {
 /// The committed prediction is what the archived complexity runs give, and its commit precedes
 /// every archived batch of its sweep; an edited copy of it is refused.
 #[test]
+#[ignore = "archive tier: cargo xtask check"]
 fn the_prediction_is_the_archives_and_an_edited_one_is_refused() {
     let scratch = Scratch::new("predict");
     let results = scratch.path().join("results");

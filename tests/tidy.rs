@@ -346,3 +346,53 @@ fn the_diary_rule_catches_counted_periods_and_spares_unix_sessions() {
     assert!(diary_dating("the second threshold of the twenty agents").is_none());
     assert!(diary_dating("twenty-eight condition-thresholds").is_none());
 }
+
+/// The reason every archive-tier test carries, which `cargo xtask check` runs.
+const ARCHIVE_TIER: &str = "#[ignore = \"archive tier: cargo xtask check\"]";
+
+/// Every ignored test of the workspace is an archive-tier test, which `cargo xtask check` (and
+/// so CI) runs: a test ignored for any other reason would run nowhere. And docs/TESTING.md's
+/// table of the archive tier names exactly those tests, so the document says where each check
+/// runs.
+#[test]
+fn every_ignored_test_is_in_the_archive_tier_and_listed_in_the_testing_document() {
+    let mut tier = BTreeSet::new();
+    for file in rust_files() {
+        let text = std::fs::read_to_string(&file).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let line = line.trim();
+            if !line.starts_with("#[ignore") {
+                continue;
+            }
+            assert_eq!(
+                line,
+                ARCHIVE_TIER,
+                "{}:{}: an ignored test outside the archive tier runs nowhere",
+                relative(&file),
+                i + 1
+            );
+            let name = lines[i + 1..]
+                .iter()
+                .find_map(|l| l.trim().strip_prefix("fn "))
+                .and_then(|l| l.split('(').next())
+                .unwrap_or_else(|| panic!("{}:{}: no fn after #[ignore]", relative(&file), i + 1));
+            let module = file.file_stem().unwrap().to_string_lossy();
+            tier.insert(format!("{module}::{name}"));
+        }
+    }
+    assert!(!tier.is_empty());
+    let doc = std::fs::read_to_string(root().join("docs/TESTING.md")).unwrap();
+    let listed: BTreeSet<String> = doc
+        .lines()
+        .skip_while(|l| l.trim() != "<!-- archive tier -->")
+        .skip(3)
+        .take_while(|l| l.starts_with('|'))
+        .filter_map(|l| l.split('|').nth(1))
+        .map(|c| c.trim().trim_matches('`').to_owned())
+        .collect();
+    assert_eq!(
+        listed, tier,
+        "docs/TESTING.md's archive-tier table (left) vs the tests marked {ARCHIVE_TIER} (right)"
+    );
+}

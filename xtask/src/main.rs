@@ -6,6 +6,7 @@
 mod archive;
 mod bench;
 mod bless;
+mod check;
 mod conditions;
 mod docs;
 mod figures;
@@ -66,6 +67,9 @@ enum Command {
     /// Write the task family's pre-registered prediction (experiments/tasks/predictions.toml)
     /// from the archived complexity runs, or check it and its place in git history.
     Predict(predict::PredictArgs),
+    /// The archive tier of the tests: every check that regenerates documents, figures and
+    /// tables from the paper-scale run archive (`cargo test --workspace` is the other tier).
+    Check(check::CheckArgs),
     /// Rerun the CI regression spec (tests/regression.toml) and rewrite tests/golden/regression.csv.
     Bless,
 }
@@ -116,6 +120,7 @@ fn main() -> ExitCode {
         Command::Train(args) => train::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Bless => bless::run(),
+        Command::Check(args) => check::run(&args),
         Command::Figures(args) => figures::run(&args),
         Command::Docs(args) => docs::run(&args),
         Command::Tune(args) => tune::run(&args),
