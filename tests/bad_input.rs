@@ -1,6 +1,7 @@
 //! Bad input: one clear error line naming what was wrong, a non-zero exit, no results touched.
 
 use crate::common::*;
+use feedfreq_bench_harness::spec::{Scale, Spec};
 
 const GOOD: &str = r#"
 name = "bad"
@@ -26,7 +27,7 @@ fn reproduce_spec(text: &str, tag: &str) -> (String, Scratch) {
         .arg(&results)
         .output()
         .unwrap();
-    assert!(!out.status.success(), "{tag}: should fail");
+    assert_eq!(out.status.code(), Some(1), "{tag}: should fail with 1");
     assert!(!results.exists(), "{tag}: results were touched");
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(!stderr.contains("panicked"), "{tag}: {stderr}");
@@ -95,13 +96,25 @@ fn bad_specs_fail_cleanly() {
             "10 then 50",
         ),
     ];
-    for (tag, text, want) in cases {
-        let (stderr, _scratch) = reproduce_spec(&text, tag);
+    // Through the library, as `reproduce` loads a spec: the error names the file and what
+    // was wrong.
+    for (tag, text, want) in &cases {
+        let scratch = Scratch::new(tag);
+        let spec = scratch.path().join("spec.toml");
+        std::fs::write(&spec, text).unwrap();
+        let err = Spec::load(&spec, Scale::Paper, &root())
+            .map(|_| ())
+            .expect_err(tag)
+            .to_string();
         assert!(
-            stderr.contains(want) && stderr.contains("spec.toml"),
-            "{tag}: want `{want}` in\n{stderr}"
+            err.contains(want) && err.contains("spec.toml"),
+            "{tag}: want `{want}` in\n{err}"
         );
     }
+    // Through the command, once: exit code 1, the same line on stderr, no results folder.
+    let (tag, text, want) = &cases[1];
+    let (stderr, _scratch) = reproduce_spec(text, tag);
+    assert!(stderr.contains(want), "{tag}: want `{want}` in\n{stderr}");
 }
 
 /// Values that would ask for more memory than there is are clear errors before anything is
