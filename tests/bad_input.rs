@@ -86,6 +86,14 @@ fn bad_specs_fail_cleanly() {
             "epochs = 4000000000: allowed are 1 to 100000",
         ),
         (
+            "repeated-condition",
+            GOOD.replace(
+                "conditions = [\"nao2\"]",
+                "conditions = [\"nao2\", \"nao2\"]",
+            ),
+            "conditions[1] = \"nao2\" is conditions[0] = \"nao2\" again: allowed are distinct conditions",
+        ),
+        (
             "duplicate-threshold",
             GOOD.replace("nao2 = [50]", "nao2 = [50, 50]"),
             "thresholds.nao2 = [50.0, 50.0]: 50 then 50; allowed are distinct percentages",
@@ -187,6 +195,19 @@ fn bad_command_lines_fail_cleanly() {
             ],
             "no-such-set.toml: No such file",
         ),
+        // Checked before training: a folder is not a CSV file.
+        (
+            vec![
+                "train",
+                "--condition",
+                "nao2",
+                "--epochs",
+                "1",
+                "--out",
+                "/",
+            ],
+            "--out /: is a folder",
+        ),
     ] {
         let out = xtask().args(&args).output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
@@ -194,6 +215,19 @@ fn bad_command_lines_fail_cleanly() {
             !out.status.success() && stderr.contains(want) && !stderr.contains("panicked"),
             "{args:?}: {stderr}"
         );
+        assert!(!stderr.contains("training"), "{args:?} trained: {stderr}");
+    }
+    // Usage errors exit 2, as clap's own do (docs/RELIABILITY.md): --verify-seed seeds
+    // --verify's draw, so without --verify (or beside --status, which verifies nothing) it is
+    // refused, not ignored.
+    for args in [
+        vec!["reproduce", "fig-nao2", "--verify-seed", "3"],
+        vec!["reproduce", "fig-nao2", "--verify-seed", "3", "--status"],
+    ] {
+        let out = xtask().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains("--verify-seed"), "{args:?}: {stderr}");
     }
 }
 

@@ -646,8 +646,21 @@ impl SpecFile {
         if conditions.is_empty() {
             return Err(err("conditions = []: name at least one condition".into()));
         }
+        let mut resolved: Vec<(usize, String)> = Vec::with_capacity(conditions.len());
         for (i, c) in conditions.iter().enumerate() {
-            Condition::by_name(c).map_err(|e| err(format!("conditions[{i}]: {e}")))?;
+            let condition =
+                Condition::by_name(c).map_err(|e| err(format!("conditions[{i}]: {e}")))?;
+            // A repeated condition (or two names of one task) would repeat its table rows and
+            // list each of its runs once per repetition and pair.
+            let identity = condition.identity();
+            if let Some((j, _)) = resolved.iter().find(|(_, o)| *o == identity) {
+                return Err(err(format!(
+                    "conditions[{i}] = {c:?} is conditions[{j}] = {:?} again: allowed are \
+                     distinct conditions",
+                    conditions[*j]
+                )));
+            }
+            resolved.push((i, identity));
         }
         if !self.kind.trains() {
             return self.resolve_table(file, scale, root, conditions);
