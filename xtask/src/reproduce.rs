@@ -68,8 +68,8 @@ pub struct ReproduceArgs {
     #[arg(long, value_name = "N|all", value_parser = parse_verify, conflicts_with_all = ["status", "partial"])]
     verify: Option<VerifyCount>,
     /// The seed of --verify's draw (default: from the clock; printed, so that a draw can be
-    /// repeated).
-    #[arg(long, value_name = "SEED", requires = "verify")]
+    /// repeated). Needs --verify (so not with --status or --partial, which verify nothing).
+    #[arg(long, value_name = "SEED", requires = "verify", conflicts_with_all = ["status", "partial"])]
     verify_seed: Option<u64>,
     /// Append what each spec's grid execution did to FILE as one JSON line (spec, scale, runs
     /// selected, already finished, taken from other specs, from the archive, trained now,

@@ -68,6 +68,28 @@ fn curve_csv(rows: &[CsvRow]) -> Result<String> {
     Ok(out)
 }
 
+/// `--out`, checked before anything is trained: not a folder, and a file can be created in its
+/// folder (made if missing), so that a run is never trained only to fail when written.
+fn check_out(out: &std::path::Path) -> Result<()> {
+    if out.is_dir() {
+        anyhow::bail!(
+            "--out {}: is a folder; allowed is the path of the CSV file to write",
+            out.display()
+        );
+    }
+    let dir = match out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => std::path::Path::new("."),
+    };
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("--out {}: creating {}", out.display(), dir.display()))?;
+    let probe = dir.join(format!(".feedfreq-train-probe.{}", std::process::id()));
+    std::fs::File::create(&probe)
+        .with_context(|| format!("--out {}: cannot write in {}", out.display(), dir.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
 pub fn run(args: &TrainArgs) -> Result<()> {
     let condition = Condition::by_name(&args.condition)?;
     let max = feedfreq_bench_harness::spec::MAX_EPOCHS;
@@ -85,9 +107,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             args.seed
         ),
     );
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
+    check_out(&out)?;
     eprintln!(
         "training {} at L = {}, seed {}, {} epochs ({})",
         condition.name(),
