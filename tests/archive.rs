@@ -227,6 +227,31 @@ fn a_tampered_archive_batch_is_refused_by_no_train_and_retrained_otherwise() {
     let reference = run_files(&trained);
     add(&trained, &archive);
     let batch = archive.join("fig-nao2/quick-1.columns.gz");
+
+    // An unlisted copy of the batch: its runs are the listed batch's, so nothing is damaged,
+    // and `archive list` still names it as ignored and fails.
+    let copy = archive.join("fig-nao2/quick-2.columns.gz");
+    std::fs::copy(&batch, &copy).unwrap();
+    let out = xtask()
+        .args(["archive", "list", "--archive"])
+        .arg(&archive)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    let ignored: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("ignored: "))
+        .collect();
+    assert_eq!(ignored.len(), 1, "{stdout}");
+    assert!(
+        ignored[0].contains("quick-2.columns.gz: 9 runs, none used")
+            && ignored[0].contains("is not listed in"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("damaged: "), "{stdout}");
+    std::fs::remove_file(&copy).unwrap();
+
     let mut bytes = Vec::new();
     std::io::Read::read_to_end(
         &mut flate2::read::GzDecoder::new(std::fs::File::open(&batch).unwrap()),

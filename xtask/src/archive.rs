@@ -122,11 +122,24 @@ fn list(dir: &Path) -> Result<()> {
         archive.batches().len(),
         archive.stale().len()
     );
+    // A batch whose runs are not used as a whole (unlisted, changed, without digests) gets one
+    // line, whether or not an intact batch also holds its runs (an unlisted copy).
+    for b in archive.ignored() {
+        println!(
+            "ignored: {}: {} runs, none used: {}",
+            b.path.display(),
+            b.runs,
+            b.reason
+        );
+    }
     let damaged: Vec<_> = archive.damaged().collect();
     if !damaged.is_empty() {
         // One line per batch and reason: a batch-wide reason would repeat for every run.
         let mut lines: std::collections::BTreeMap<(String, &str), usize> = Default::default();
-        for d in &damaged {
+        for d in damaged
+            .iter()
+            .filter(|d| !archive.ignored().iter().any(|b| b.path == d.batch))
+        {
             *lines
                 .entry((d.batch.display().to_string(), d.reason.as_str()))
                 .or_default() += 1;
@@ -138,6 +151,13 @@ fn list(dir: &Path) -> Result<()> {
             "{} archived runs are damaged and not used (listed above); a run that needs one \
              trains it, `--no-train` refuses",
             damaged.len()
+        );
+    }
+    if !archive.ignored().is_empty() {
+        bail!(
+            "{} batches are ignored (listed above): their runs are used from other batches, or \
+             not at all",
+            archive.ignored().len()
         );
     }
     Ok(())

@@ -251,6 +251,20 @@ pub struct StaleBatch {
     pub runs: usize,
 }
 
+/// A batch of this numerics version whose runs are not taken as a whole: unlisted in the
+/// manifest, changed after it was archived, or of a layout without digests. Its runs are
+/// [`DamagedRun`]s unless an intact batch holds them too (an unlisted copy of a batch), so this
+/// list is where such a copy shows.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct IgnoredBatch {
+    /// The batch file.
+    pub path: PathBuf,
+    /// Runs in it.
+    pub runs: usize,
+    /// Why none of its runs is used.
+    pub reason: String,
+}
+
 /// One indexed batch.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Batch {
@@ -281,6 +295,7 @@ pub struct Archive {
     runs: BTreeMap<String, (RunRecord, usize)>,
     batches: Vec<Batch>,
     stale: Vec<StaleBatch>,
+    ignored: Vec<IgnoredBatch>,
     /// Runs found damaged, by run hash (only those no intact batch also holds).
     damaged: BTreeMap<String, DamagedRun>,
 }
@@ -640,6 +655,13 @@ impl Archive {
                 continue;
             }
             let whole = batch_damage(dir, &path, &contents, &manifest);
+            if let Some(reason) = &whole {
+                archive.ignored.push(IgnoredBatch {
+                    path: path.clone(),
+                    runs: contents.runs.len(),
+                    reason: reason.clone(),
+                });
+            }
             let index = archive.batches.len();
             for (i, run) in contents.runs.into_iter().enumerate() {
                 let reason = whole.clone().or_else(|| {
@@ -738,6 +760,12 @@ impl Archive {
     /// Batches of other numerics versions, not reused.
     pub fn stale(&self) -> &[StaleBatch] {
         &self.stale
+    }
+
+    /// Batches of this numerics version none of whose runs is used (see [`IgnoredBatch`]), in
+    /// file order.
+    pub fn ignored(&self) -> &[IgnoredBatch] {
+        &self.ignored
     }
 
     /// Writes `runs` (run hash, record; every record of this numerics version) as a new batch
