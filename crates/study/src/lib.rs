@@ -529,16 +529,31 @@ fn refuse_training(spec: &Spec, store: &Store, selection: &Selection) -> Result<
         missing: groups.iter().map(|g| g.to_train).sum(),
         selected: runs.len(),
         dir: store.dir().display().to_string(),
-        groups: missing.join(", "),
+        groups: first_and_count(&missing, ", ", SHOWN_GROUPS, "groups"),
         damaged: if damaged.is_empty() {
             String::new()
         } else {
             format!(
                 "; among them, archived but not used (damaged): {}",
-                damaged.join("; ")
+                first_and_count(&damaged, "; ", SHOWN_DAMAGED, "damaged runs")
             )
         },
     })
+}
+
+/// How many groups (condition and L) and damaged runs a `--no-train` refusal names before it
+/// counts the rest: a grid of thousands of missing runs is one readable line, not one of
+/// hundreds of kilobytes.
+const SHOWN_GROUPS: usize = 12;
+const SHOWN_DAMAGED: usize = 3;
+
+/// The first `shown` of `items` joined by `sep`, then `... and N more <what>` for the rest.
+fn first_and_count(items: &[String], sep: &str, shown: usize, what: &str) -> String {
+    let mut text = items[..items.len().min(shown)].join(sep);
+    if items.len() > shown {
+        text += &format!("{sep}and {} more {what}", items.len() - shown);
+    }
+    text
 }
 
 /// The archived runs among `runs` that the archive holds but cannot give, for runs not
@@ -548,4 +563,20 @@ fn damaged_archived(spec: &Spec, store: &Store, runs: &[RunKey]) -> Vec<Rejected
         .filter(|k| !matches!(store.check(k, spec.epochs), Ok(Some(Ok(())))))
         .filter_map(|k| store.archive_damage(&runner::run_hash(spec, k), spec.epochs))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_long_refusal_names_the_first_items_and_counts_the_rest() {
+        let items: Vec<String> = (0..5).map(|i| format!("g{i}")).collect();
+        assert_eq!(
+            super::first_and_count(&items, ", ", 5, "groups"),
+            "g0, g1, g2, g3, g4"
+        );
+        assert_eq!(
+            super::first_and_count(&items, ", ", 2, "groups"),
+            "g0, g1, and 3 more groups"
+        );
+    }
 }
