@@ -2,7 +2,7 @@
 //! pinocchio on URDFs the code was not written against, a Panda task trains, and bad robot files
 //! are one clear error each.
 
-use crate::common::{Scratch, run_ok, xtask};
+use crate::common::{Scratch, files, reproduce_report, run_ok, sources, xtask};
 use std::path::PathBuf;
 
 fn repo() -> PathBuf {
@@ -194,4 +194,109 @@ fn bad_robot_files_are_clear_errors() {
         );
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
+}
+
+/// A results folder remembers the task each of its runs was trained on: after an edit of the
+/// robot's URDF (one link length) or of its robot file (the goal radius), rerunning the spec
+/// sets the old runs aside and trains every run again, none taken from the folder or from
+/// `shared-runs/`; and `shared-runs/` holds each geometry's runs under that geometry's hashes
+/// only, so a fresh folder on either geometry reproduces that geometry's table.
+#[test]
+fn an_edited_robot_file_retrains_its_runs_and_shares_none_across_geometries() {
+    let scratch = Scratch::new("edited-robot");
+    let robots = scratch.path().join("robots");
+    std::fs::create_dir_all(robots.join("arm")).unwrap();
+    let urdf =
+        std::fs::read_to_string(repo().join("experiments/robots/ur5/ur5_joint_limited_robot.urdf"))
+            .unwrap();
+    let forearm = "xyz=\"0.0 0.0 0.39225\"";
+    assert_eq!(urdf.matches(forearm).count(), 1);
+    let robot_file = "urdf = \"arm/arm.urdf\"\nbase = \"base_link\"\ntip = \"tool0\"\n\
+        [[tasks]]\nname = \"myarm2\"\njoints = [\"shoulder_lift_joint\", \"elbow_joint\"]\n\
+        goal_radius = 0.15\ntask_space = \"xz\"\nsteps_max = 20\nn_train = 20\n";
+    let spec_text = |name: &str| {
+        format!(
+            "name = \"{name}\"\nkind = \"effect-table\"\nconditions = [\"myarm2\"]\n\
+             ask_likelihoods = [0.0, 0.5]\nseeds = 2\nepochs = 1\ndataset_seed = 0\n\
+             outputs = [\"csv\"]\n[thresholds]\nmyarm2 = [50]\n[hyperparams]\nmyarm2 = {:?}\n",
+            repo()
+                .join("experiments/hyperparams/kuka2.toml")
+                .to_str()
+                .unwrap()
+        )
+    };
+    for name in ["edited", "fresh"] {
+        std::fs::write(scratch.path().join(format!("{name}.toml")), spec_text(name)).unwrap();
+    }
+    let results = scratch.path().join("results");
+    let empty_archive = scratch.path().join("no-archive");
+    // `reproduce NAME` on the robot files as they are now: its sources and its table.
+    let run = |name: &str| {
+        let args = [
+            "--robots",
+            robots.to_str().unwrap(),
+            "--archive",
+            empty_archive.to_str().unwrap(),
+            "--jobs",
+            "2",
+        ];
+        let report = reproduce_report(
+            &scratch.path().join(format!("{name}.toml")),
+            &results,
+            &args,
+        );
+        let table =
+            std::fs::read_to_string(results.join(format!("{name}/paper/{name}.csv"))).unwrap();
+        (sources(&report), table)
+    };
+    let set_robot = |urdf_text: &str, robot_text: &str| {
+        std::fs::write(robots.join("arm/arm.urdf"), urdf_text).unwrap();
+        std::fs::write(robots.join("myarm.toml"), robot_text).unwrap();
+    };
+
+    set_robot(&urdf, robot_file);
+    let (first, original_table) = run("edited");
+    assert_eq!(first, (0, 0, 0, 4));
+    assert_eq!(
+        run("edited").0,
+        (4, 0, 0, 0),
+        "an unchanged robot reuses its runs"
+    );
+
+    // A longer forearm: every run trains again, none from the folder or shared-runs.
+    let longer = urdf.replace(forearm, "xyz=\"0.0 0.0 0.45\"");
+    set_robot(&longer, robot_file);
+    let (after_urdf_edit, longer_table) = run("edited");
+    assert_eq!(after_urdf_edit, (0, 0, 0, 4));
+    let aside = |dir: &std::path::Path| {
+        files(dir)
+            .iter()
+            .filter(|(p, _)| p.to_string_lossy().contains(".rejected-"))
+            .count()
+    };
+    assert_eq!(aside(&results.join("edited/paper")), 4);
+
+    // A wider goal zone in the robot file: the same.
+    set_robot(
+        &longer,
+        &robot_file.replace("goal_radius = 0.15", "goal_radius = 0.2"),
+    );
+    assert_eq!(run("edited").0, (0, 0, 0, 4));
+
+    // Each geometry's runs are in shared-runs/ under its own hashes: a fresh folder on the
+    // original robot takes its 4 runs from there and gives the original table; so does one on
+    // the longer forearm.
+    set_robot(&urdf, robot_file);
+    let (fresh, table) = run("fresh");
+    assert_eq!(fresh, (0, 4, 0, 0));
+    assert_eq!(
+        table.replace("fresh", "edited"),
+        original_table,
+        "shared-runs gave the original robot another geometry's runs"
+    );
+    std::fs::remove_dir_all(results.join("fresh")).unwrap();
+    set_robot(&longer, robot_file);
+    let (fresh, table) = run("fresh");
+    assert_eq!(fresh, (0, 4, 0, 0));
+    assert_eq!(table.replace("fresh", "edited"), longer_table);
 }

@@ -14,7 +14,9 @@ use crate::grid::RunKey;
 use crate::learner::LearnerId;
 use crate::spec::Spec;
 use feedfreq_cacla::{EpochMetrics, Evaluation};
+use feedfreq_kinematics::Condition;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -239,6 +241,71 @@ struct Manifest {
     /// The learner of the folder's runs, when not CACLA+Var (left out otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     learner: Option<LearnerId>,
+    /// What each plan entry's runs were trained on: [`task_marks`]. The spec hash names a
+    /// robot file's task by name only, so an edited URDF or robot file (a link length, the goal
+    /// radius) shows here. Absent in folders written before it existed, whose runs are taken
+    /// as they are.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    tasks: BTreeMap<String, TaskMark>,
+}
+
+/// The task a folder's runs of one plan entry were trained on.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+struct TaskMark {
+    /// The fingerprint of [`Condition::identity`]: chain, moving joints and limits, task
+    /// space, goal zone, displacement bound, Steps_max and N_train.
+    identity: String,
+    /// Where the task is defined: its robot file, or `built in`.
+    source: String,
+}
+
+/// The task each plan entry of `spec` trains, as the folder's manifest records it. An entry
+/// whose task cannot be looked up (it was resolved, so only if the registry changed) is left
+/// out.
+fn task_marks(spec: &Spec) -> BTreeMap<String, TaskMark> {
+    let robots = feedfreq_kinematics::robot::registered();
+    spec.conditions
+        .iter()
+        .filter_map(|plan| {
+            let task = plan.task();
+            let condition = Condition::by_name(task).ok()?;
+            let source = robots
+                .iter()
+                .find(|t| t.name() == task)
+                .map_or_else(|| "built in".to_owned(), |t| t.source().to_owned());
+            Some((
+                plan.name.clone(),
+                TaskMark {
+                    identity: crate::spec::fingerprint(&condition.identity()),
+                    source,
+                },
+            ))
+        })
+        .collect()
+}
+
+/// The plan entries whose runs in the folder of `manifest` were trained on another task than
+/// `spec` names now, with why.
+fn changed_tasks(manifest: Option<&Manifest>, spec: &Spec) -> BTreeMap<String, String> {
+    let Some(manifest) = manifest else {
+        return BTreeMap::new();
+    };
+    task_marks(spec)
+        .into_iter()
+        .filter_map(|(name, now)| {
+            let then = manifest.tasks.get(&name)?;
+            (then.identity != now.identity).then(|| {
+                (
+                    name,
+                    format!(
+                        "it was trained on another version of its task (defined in {}; task \
+                         fingerprint {} then, {} now)",
+                        now.source, then.identity, now.identity
+                    ),
+                )
+            })
+        })
+        .collect()
 }
 
 /// Why a result store cannot be used.
@@ -302,17 +369,39 @@ pub fn io(path: &Path, e: impl std::fmt::Display) -> StoreError {
     }
 }
 
-/// Writes `bytes` to `path` via a temporary file in the same folder and a rename.
+/// Writes `bytes` to `path` via a temporary file in the same folder and a rename, with the
+/// temporary's data flushed to the disk (`fsync`) before the rename and the folder's entry after
+/// it, so that a power loss leaves the old file or the new one, never a renamed file whose data
+/// never reached the disk. The cost is in docs/RELIABILITY.md ("Atomic writes").
 ///
 /// A process killed between the two leaves its temporary `<name>.tmp.<pid>`: the next whole-grid
 /// [`Store::lock`] removes those of the grid's folder. One in `shared-runs/` stays (other
 /// grids may be writing there); nothing reads it.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+    use std::io::Write;
     let dir = path.parent().expect("store paths have a parent");
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     let tmp = path.with_extension(format!("{TEMPORARY}.{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(|e| io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+    let mut file = std::fs::File::create(&tmp).map_err(|e| io(&tmp, e))?;
+    file.write_all(bytes).map_err(|e| io(&tmp, e))?;
+    file.sync_all().map_err(|e| io(&tmp, e))?;
+    drop(file);
+    std::fs::rename(&tmp, path).map_err(|e| io(path, e))?;
+    sync_folder(dir)
+}
+
+/// Flushes a folder's entries (a rename in it) to the disk. On Unix a folder opens read-only and
+/// takes `fsync`; elsewhere the rename's durability is the file system's.
+fn sync_folder(dir: &Path) -> Result<(), StoreError> {
+    #[cfg(unix)]
+    {
+        std::fs::File::open(dir)
+            .and_then(|d| d.sync_all())
+            .map_err(|e| io(dir, e))?;
+    }
+    #[cfg(not(unix))]
+    let _ = dir;
+    Ok(())
 }
 
 /// The marker of [`write_atomic`]'s temporaries, `<name>.tmp.<pid>`.
@@ -560,6 +649,10 @@ pub struct Store {
     learner: Option<LearnerId>,
     /// Committed runs taken like `shared-runs/` (see [`Store::with_archive`]).
     archive: Option<Arc<Archive>>,
+    /// Plan entries whose runs here were trained on another version of their task, with why
+    /// ([`changed_tasks`]): their files are not finished runs. [`Store::open`] sets them aside;
+    /// [`Store::peek`] only counts them.
+    changed: BTreeMap<String, String>,
 }
 
 impl Store {
@@ -569,7 +662,16 @@ impl Store {
     pub fn peek(results_root: &Path, spec: &Spec) -> Result<(Store, Option<String>), StoreError> {
         let dir = results_root.join(&spec.name).join(spec.scale.name());
         let hash = spec.hash();
-        let other = Self::manifest_hash(&dir)?.filter(|found| *found != hash);
+        let manifest = Self::read_manifest(&dir)?;
+        let other = manifest
+            .as_ref()
+            .map(|m| m.spec_hash.clone())
+            .filter(|found| *found != hash);
+        let changed = if other.is_none() {
+            changed_tasks(manifest.as_ref(), spec)
+        } else {
+            BTreeMap::new()
+        };
         let store = Store {
             dir,
             shared: results_root.join("shared-runs"),
@@ -577,13 +679,13 @@ impl Store {
             hash,
             learner: spec.learner.clone(),
             archive: None,
+            changed,
         };
         Ok((store, other))
     }
 
-    /// The spec hash in `dir`'s manifest, if it has one; an error if the manifest is of
-    /// another numerics version.
-    fn manifest_hash(dir: &Path) -> Result<Option<String>, StoreError> {
+    /// `dir`'s manifest, if it has one; an error if it is of another numerics version.
+    fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StoreError> {
         let manifest_path = dir.join("manifest.json");
         if !manifest_path.exists() {
             return Ok(None);
@@ -597,7 +699,7 @@ impl Store {
                 expected: crate::NUMERICS_VERSION,
             });
         }
-        Ok(Some(found.spec_hash))
+        Ok(Some(found))
     }
 
     /// Opens (creating if needed) `results_root/<spec>/<scale>` for `spec`.
@@ -605,15 +707,17 @@ impl Store {
         let dir = results_root.join(&spec.name).join(spec.scale.name());
         let hash = spec.hash();
         let manifest_path = dir.join("manifest.json");
-        let replace = match Self::manifest_hash(&dir) {
-            Ok(found) => found
-                .filter(|found| *found != hash)
-                .map(|found| StoreError::Mismatch {
+        let (replace, previous) = match Self::read_manifest(&dir) {
+            Ok(Some(found)) if found.spec_hash != hash => (
+                Some(StoreError::Mismatch {
                     dir: dir.display().to_string(),
-                    found,
+                    found: found.spec_hash,
                     expected: hash.clone(),
                 }),
-            Err(e @ StoreError::Numerics { .. }) => Some(e),
+                None,
+            ),
+            Ok(found) => (None, found),
+            Err(e @ StoreError::Numerics { .. }) => (Some(e), None),
             Err(e) => return Err(e),
         };
         if let Some(refusal) = replace {
@@ -629,6 +733,25 @@ impl Store {
             std::fs::rename(&dir, &kept).map_err(|e| io(&dir, e))?;
             eprintln!("kept the previous results as {}", kept.display());
         }
+        // Runs trained on another version of their task (an edited robot file) are set aside
+        // as rejected files before the manifest names the task as it is now, so a process
+        // killed in between finds them changed again: they train again, and no copy of them
+        // reaches shared-runs/ under the new task's run hashes.
+        for (name, why) in changed_tasks(previous.as_ref(), spec) {
+            let mut moved = 0;
+            for key in spec.runs().iter().filter(|k| k.condition == name) {
+                let path = dir.join(key.relative_path());
+                if path.exists() {
+                    set_aside(&path)?;
+                    moved += 1;
+                }
+            }
+            eprintln!(
+                "note: {}: {moved} runs of {name} set aside (renamed *.rejected-<time>) and \
+                 trained again: {why}",
+                dir.display()
+            );
+        }
         let manifest = Manifest {
             spec: spec.name.clone(),
             scale: spec.scale.name().into(),
@@ -636,6 +759,7 @@ impl Store {
             version: crate::VERSION.into(),
             numerics: crate::NUMERICS_VERSION,
             learner: spec.learner.clone(),
+            tasks: task_marks(spec),
         };
         let text = serde_json::to_string_pretty(&manifest).expect("manifest serialises");
         write_atomic(&manifest_path, text.as_bytes())?;
@@ -646,6 +770,7 @@ impl Store {
             hash,
             learner: spec.learner.clone(),
             archive: None,
+            changed: BTreeMap::new(),
         })
     }
 
@@ -747,6 +872,11 @@ impl Store {
         epochs: u32,
     ) -> Result<Option<Result<(), String>>, StoreError> {
         let path = self.path(key);
+        if let Some(why) = self.changed.get(&key.condition)
+            && path.exists()
+        {
+            return Ok(Some(Err(why.clone())));
+        }
         Ok(parse_record(&path)?.map(|parsed| {
             let record = parsed?;
             match self.foreign(&record, key) {
