@@ -193,7 +193,7 @@ fn bad_command_lines_fail_cleanly() {
                 "--score",
                 "no-such-set.toml",
             ],
-            "no-such-set.toml: No such file",
+            "no-such-set.toml: cannot read the hyperparameter file: No such file",
         ),
         // Checked before training: a folder is not a CSV file.
         (

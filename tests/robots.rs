@@ -300,3 +300,116 @@ fn an_edited_robot_file_retrains_its_runs_and_shares_none_across_geometries() {
     assert_eq!(fresh, (0, 4, 0, 0));
     assert_eq!(table.replace("fresh", "edited"), longer_table);
 }
+
+/// Each hostile URDF in a `--robots` folder stops a command with exit code 1 and one line
+/// naming the robot file and the problem, in under two seconds: no stack overflow, no blocked
+/// read, no number read other than as written, no Steps_max beyond the stated bound.
+#[test]
+fn hostile_urdfs_fail_in_one_line_without_an_abort() {
+    let urdf =
+        std::fs::read_to_string(repo().join("experiments/robots/ur5/ur5_joint_limited_robot.urdf"))
+            .unwrap();
+    let origin = "xyz=\"0.0 0.0 0.39225\"";
+    let elbow_limits = "lower=\"-3.14159265359\" upper=\"3.14159265359\" velocity=\"3.15\"/>\n    <dynamics damping=\"0.0\" friction=\"0.0\"/>\n  </joint>\n  <link name=\"forearm_link\">";
+    assert!(urdf.contains(origin) && urdf.contains(elbow_limits));
+    let close = urdf.rfind("</robot>").unwrap();
+    let before_close = |extra: &str| format!("{}{extra}{}", &urdf[..close], &urdf[close..]);
+    let deep = format!(
+        "<robot name=\"x\">{}{}</robot>",
+        "<a>".repeat(30_000),
+        "</a>".repeat(30_000)
+    );
+    let cases: Vec<(&str, Option<String>, &str)> = vec![
+        ("deep", Some(deep), "nested more than"),
+        (
+            "nan",
+            Some(urdf.replace(origin, "xyz=\"NaN 0 0\"")),
+            "xyz=\"NaN 0 0\"",
+        ),
+        (
+            "inf",
+            Some(urdf.replace(origin, "xyz=\"0 inf 0\"")),
+            "xyz=\"0 inf 0\"",
+        ),
+        (
+            "huge",
+            Some(urdf.replace(origin, "xyz=\"1e308 0 0\"")),
+            "xyz=\"1e308 0 0\"",
+        ),
+        (
+            "tokens",
+            Some(urdf.replace(origin, "xyz=\"1 foo 2 3\"")),
+            "xyz=\"1 foo 2 3\"",
+        ),
+        (
+            "dup-link",
+            Some(before_close("<link name=\"tool0\"/>")),
+            "two links are named `tool0`",
+        ),
+        (
+            "dup-joint",
+            Some(before_close(
+                "<link name=\"extra\"/><joint name=\"elbow_joint\" type=\"fixed\"><parent link=\"tool0\"/><child link=\"extra\"/></joint>",
+            )),
+            "two joints are named `elbow_joint`",
+        ),
+        (
+            "self-loop",
+            Some(before_close(
+                "<joint name=\"loop\" type=\"fixed\"><parent link=\"tool0\"/><child link=\"tool0\"/></joint>",
+            )),
+            "both its parent and its child",
+        ),
+        ("foo", Some("<foo/>".to_owned()), "not a URDF"),
+        ("fifo", None, "not a regular file"),
+        (
+            "wide-limits",
+            Some(urdf.replace(
+                elbow_limits,
+                &elbow_limits.replace(
+                    "-3.14159265359\" upper=\"3.14159265359",
+                    "-1000\" upper=\"1000",
+                ),
+            )),
+            "Steps_max by Table 1's rule would be",
+        ),
+    ];
+    for (tag, text, want) in cases {
+        let dir = Scratch::new(&format!("hostile-{tag}"));
+        let urdf_path = dir.path().join("arm.urdf");
+        match text {
+            Some(text) => std::fs::write(&urdf_path, text).unwrap(),
+            None => {
+                let made = std::process::Command::new("mkfifo")
+                    .arg(&urdf_path)
+                    .status()
+                    .unwrap();
+                assert!(made.success());
+            }
+        }
+        // No steps_max: the wide-limits case derives it.
+        std::fs::write(
+            dir.path().join("myarm.toml"),
+            "urdf = \"arm.urdf\"\nbase = \"base_link\"\ntip = \"tool0\"\n[[tasks]]\nname = \"myarm\"\njoints = [\"shoulder_lift_joint\", \"elbow_joint\"]\ngoal_radius = 0.15\ntask_space = \"xz\"\nn_train = 10\n",
+        )
+        .unwrap();
+        let started = std::time::Instant::now();
+        let out = xtask()
+            .args(["conditions", "--robots"])
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        let took = started.elapsed();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{tag}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{tag}: {stderr}");
+        assert!(
+            stderr.contains("myarm.toml") && stderr.contains(want),
+            "{tag}: want `{want}` in {stderr}"
+        );
+        assert!(
+            took < std::time::Duration::from_secs(2),
+            "{tag} took {took:?}"
+        );
+    }
+}

@@ -40,6 +40,9 @@ struct Cli {
     /// Another folder of robot files to register (besides experiments/robots; repeatable).
     #[arg(long, global = true)]
     robots: Vec<std::path::PathBuf>,
+    /// The largest robot file or URDF read, in bytes (default 16 MiB).
+    #[arg(long, global = true, value_name = "BYTES")]
+    max_robot_file_bytes: Option<u64>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -107,6 +110,9 @@ fn main() -> ExitCode {
     if let Err(e) = paths::init(cli.root.as_deref()) {
         eprintln!("error: {e:#}");
         return ExitCode::FAILURE;
+    }
+    if let Some(bytes) = cli.max_robot_file_bytes {
+        feedfreq_kinematics::urdf::screen::set_max_file_bytes(bytes);
     }
     if let Err(e) = register_robots(&cli.robots) {
         eprintln!("error: {e:#}");

@@ -136,7 +136,7 @@ pub fn expand(
             }
         };
         let path = resolve(log);
-        let text = std::fs::read_to_string(&path)
+        let text = feedfreq_kinematics::urdf::screen::read_file(&path, "the trial log")
             .map_err(|e| format!("{key}.log = {}: {e}", path.display()))?;
         let trials = read_log(&space, &text, &path.display().to_string())
             .map_err(|e| format!("{key}.log: {e}"))?;

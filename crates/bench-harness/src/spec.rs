@@ -578,10 +578,12 @@ impl Spec {
     /// relative to `root`.
     pub fn load(path: &Path, scale: Scale, root: &Path) -> Result<Spec, SpecError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SpecError {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
+        let text = feedfreq_kinematics::urdf::screen::read_file(path, "the spec file").map_err(
+            |message| SpecError {
+                file: file.clone(),
+                message,
+            },
+        )?;
         Spec::from_toml(&text, &file, scale, root)
     }
 

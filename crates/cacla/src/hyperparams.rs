@@ -99,10 +99,12 @@ impl Hyperparams {
     /// Reads and checks the TOML file at `path`.
     pub fn load(path: &Path) -> Result<Hyperparams, HyperparamsError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| HyperparamsError {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
+        // A regular file of bounded size: `/dev/zero` or a FIFO named as a set is refused.
+        let text = feedfreq_kinematics::urdf::screen::read_file(path, "the hyperparameter file")
+            .map_err(|message| HyperparamsError {
+                file: file.clone(),
+                message,
+            })?;
         Hyperparams::from_toml(&text, &file)
     }
 

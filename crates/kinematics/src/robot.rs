@@ -34,7 +34,7 @@ use crate::chain::{Chain, MAX_JOINTS};
 use crate::condition::{BASE_NAMES, Condition};
 use crate::serial_chain::{Motion, SerialChain};
 use crate::task_space::TaskSpace;
-use crate::urdf::{Description, RobotError};
+use crate::urdf::{Description, RobotError, screen};
 use glam::DVec3;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -174,8 +174,10 @@ pub fn register_dir(dir: &Path) -> Result<Vec<String>, RobotError> {
     for entry in entries {
         let entry = entry.map_err(|e| RobotError::new(&shown, format!("cannot list: {e}")))?;
         let path = entry.path();
-        let is_file = entry.file_type().map(|t| t.is_file()).unwrap_or(false);
-        if is_file && path.extension().is_some_and(|e| e == "toml") {
+        // A symlinked robot file is read like any other (its target must be a regular file,
+        // which reading it checks); folders and other entries are not robot files.
+        let is_dir = std::fs::metadata(&path).is_ok_and(|m| m.is_dir());
+        if !is_dir && path.extension().is_some_and(|e| e == "toml") {
             files.push(path);
         }
     }
@@ -190,22 +192,27 @@ pub fn register_dir(dir: &Path) -> Result<Vec<String>, RobotError> {
 /// Reads one robot file (its URDF relative to it) and registers its tasks.
 pub fn register_file(path: &Path) -> Result<Vec<String>, RobotError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| RobotError::new(&shown, format!("cannot read the robot file: {e}")))?;
+    let text = screen::read_file(path, "the robot file").map_err(|e| RobotError::new(&shown, e))?;
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     register_text(&text, &shown, |urdf| {
         let full = dir.join(urdf);
-        std::fs::read_to_string(&full).map_err(|e| {
-            RobotError::new(
-                &shown,
-                format!(
-                    "urdf = \"{}\": cannot read {}: {e}",
-                    urdf.display(),
-                    full.display()
-                ),
-            )
-        })
+        screen::read_file(&full, &full.display().to_string())
+            .map_err(|e| RobotError::new(&shown, format!("urdf = \"{}\": {e}", urdf.display())))
     })
+}
+
+/// Checks a robot file given as text as [`register_text`] would, without registering it: the
+/// names of the tasks it defines, or the error. For validating a file, and for the tests that
+/// feed generated files in.
+pub fn check_text(
+    text: &str,
+    origin: &str,
+    urdf: impl Fn(&Path) -> Result<String, RobotError>,
+) -> Result<Vec<String>, RobotError> {
+    Ok(compile(text, origin, urdf)?
+        .into_iter()
+        .map(|t| t.name)
+        .collect())
 }
 
 /// Registers the tasks of a robot file given as text; `origin` names it in errors and in
@@ -302,10 +309,11 @@ fn compile(
     let urdf_name = format!("{origin} (urdf = \"{}\")", file.urdf.display());
     let description = Description::parse(&urdf(&file.urdf)?, &urdf_name)?;
     let tool = DVec3::from_array(file.tool.unwrap_or([0.0; 3]));
-    if !tool.is_finite() {
+    if !(tool.is_finite() && tool.abs().max_element() <= screen::MAX_COORDINATE) {
         return Err(err(format!(
-            "tool = {:?}: must be finite metres",
-            file.tool
+            "tool = {:?}: allowed are three finite metres of magnitude at most {}",
+            file.tool,
+            screen::MAX_COORDINATE
         )));
     }
     let chain = Arc::new(description.chain(file.base.as_deref(), &file.tip, tool)?);
@@ -417,6 +425,28 @@ fn compile(
                 )));
             }
         };
+        // Steps_max by Table 1's rule follows from the widest moving joint's range alone, so a
+        // file that leaves it out is held to the same bound as one that states it, here,
+        // before anything is measured.
+        if entry.steps_max.is_none() {
+            let (widest, range) = active
+                .iter()
+                .map(|&j| {
+                    let (lo, hi) = chain.limits()[j];
+                    (j, hi - lo)
+                })
+                .fold((active[0], 0.0), |a, b| if b.1 > a.1 { b } else { a });
+            let derived = boundary::steps_max_rule(range / crate::condition::MAX_DISPLACEMENT);
+            if derived as usize > MAX_STEPS_MAX {
+                let (lo, hi) = chain.limits()[widest];
+                return Err(at(format!(
+                    "Steps_max by Table 1's rule would be {derived}, above the {MAX_STEPS_MAX} \
+                     allowed: joint `{}` ranges over [{lo}, {hi}] ({range} rad); narrow its \
+                     limits or state steps_max",
+                    chain.joint_names()[widest]
+                )));
+            }
+        }
         for (key, value, max) in [
             ("steps_max", entry.steps_max, MAX_STEPS_MAX),
             ("n_train", entry.n_train, MAX_N_TRAIN),

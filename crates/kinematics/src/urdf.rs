@@ -9,6 +9,8 @@
 //! Every error names the file, the element and what is allowed, so that a robot file can be
 //! corrected without reading this code.
 
+pub mod screen;
+
 use crate::serial_chain::{Motion, Segment, SerialChain, rpy_rotation, z_to};
 use glam::{DMat3, DVec3};
 use std::collections::HashMap;
@@ -49,18 +51,45 @@ impl Description {
     /// Reads the URDF file at `path`.
     pub fn read(path: &Path) -> Result<Self, RobotError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| RobotError::new(&file, format!("cannot read the URDF file: {e}")))?;
+        let text =
+            screen::read_file(path, "the URDF file").map_err(|e| RobotError::new(&file, e))?;
         Self::parse(&text, &file)
     }
 
-    /// Parses URDF text; `file` names it in errors.
+    /// Parses URDF text; `file` names it in errors. The text is screened first
+    /// ([`screen::screen`]); link and joint names must be unique, and no joint may be its own
+    /// parent.
     pub fn parse(text: &str, file: &str) -> Result<Self, RobotError> {
+        screen::screen(text).map_err(|e| RobotError::new(file, e))?;
         let robot = urdf_rs::read_from_string(text)
             .map_err(|e| RobotError::new(file, format!("not a URDF robot description: {e}")))?;
         let links: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
+        for (kind, names) in [
+            ("link", links.clone()),
+            (
+                "joint",
+                robot.joints.iter().map(|j| j.name.clone()).collect(),
+            ),
+        ] {
+            let mut seen = std::collections::HashSet::new();
+            if let Some(twice) = names.iter().find(|n| !seen.insert(n.as_str())) {
+                return Err(RobotError::new(
+                    file,
+                    format!("two {kind}s are named `{twice}`: allowed are distinct {kind} names"),
+                ));
+            }
+        }
         let mut parent_joint = HashMap::new();
         for (i, j) in robot.joints.iter().enumerate() {
+            if j.parent.link == j.child.link {
+                return Err(RobotError::new(
+                    file,
+                    format!(
+                        "joint `{}` has link `{}` as both its parent and its child",
+                        j.name, j.child.link
+                    ),
+                ));
+            }
             for link in [&j.parent.link, &j.child.link] {
                 if !links.contains(link) {
                     return Err(RobotError::new(
