@@ -7,7 +7,7 @@ use crate::common::*;
 use feedfreq_bench_harness::archive::{Archive, ArchivedRun, BatchHeader, FORMAT, FORMAT_VERSION};
 use feedfreq_bench_harness::runner::run_hash;
 use feedfreq_bench_harness::spec::{Scale, Spec};
-use feedfreq_bench_harness::store::RunRecord;
+use feedfreq_bench_harness::store::parse_run_file;
 use std::path::Path;
 
 const SPEC: &str = "experiments/fig-nao2.toml";
@@ -105,7 +105,7 @@ fn archived_runs_are_taken_verified_and_never_reused_across_numerics() {
     let spec = Spec::load(&root().join(SPEC), Scale::Quick, &root()).unwrap();
     let mut runs: Vec<ArchivedRun> = Vec::new();
     for (i, (_, bytes)) in reference.iter().enumerate() {
-        let mut record: RunRecord = serde_json::from_slice(bytes).unwrap();
+        let mut record = parse_run_file(std::str::from_utf8(bytes).unwrap()).unwrap();
         let hash = run_hash(&spec, &record.key);
         assert!(index.contains(&hash));
         if i == 4 {
@@ -141,7 +141,7 @@ fn archived_runs_are_taken_verified_and_never_reused_across_numerics() {
         "nothing trained or taken"
     );
     // --verify 1 finds it with a seed whose draw is that run (any seed of any L can be drawn).
-    let victim: RunRecord = serde_json::from_slice(&reference[4].1).unwrap();
+    let victim = parse_run_file(std::str::from_utf8(&reference[4].1).unwrap()).unwrap();
     let keys =
         feedfreq_bench_harness::runner::archived_runs(&spec, &Archive::open(&tampered).unwrap());
     let seed = (0..1000u64)
@@ -346,6 +346,45 @@ fn a_damaged_run_file_is_set_aside_and_retrained() {
     assert_eq!(kept.len(), 1);
     assert_eq!(kept[0].1, b"{\"broken\": ");
 
+    // One epoch's failure rate raised in the file, which still parses to possible values:
+    // `--status` counts it as damaged, the run is set aside and taken again (bit for bit), and
+    // the table is the one before the edit.
+    let table = results.join("fig-nao2/quick/fig-nao2.csv");
+    let table_before = std::fs::read(&table).unwrap();
+    let text = String::from_utf8(reference[3].1.clone()).unwrap();
+    let mut record = feedfreq_bench_harness::store::parse_run_file(&text).unwrap();
+    record.epochs[0].failure_rate = (record.epochs[0].failure_rate + 0.25).min(1.0);
+    let digest_at = text.rfind(",\"digest\":").unwrap();
+    let edited = format!(
+        "{}{}",
+        serde_json::to_string(&record)
+            .unwrap()
+            .trim_end_matches('}'),
+        &text[digest_at..]
+    );
+    assert_ne!(edited, text);
+    std::fs::write(&victim, &edited).unwrap();
+    let status = run_ok(
+        xtask()
+            .args([
+                "reproduce",
+                SPEC,
+                "--status",
+                "--scale",
+                "quick",
+                "--archive",
+            ])
+            .arg(&archive)
+            .arg("--results")
+            .arg(&results),
+    );
+    let status = String::from_utf8_lossy(&status.stdout);
+    assert!(status.contains("8 finished, 1 damaged"), "{status}");
+    let report = reproduce_report(&root().join(SPEC), &results, &args);
+    assert_eq!(sources(&report), (8, 1, 0, 0), "{report}");
+    assert_eq!(std::fs::read(&victim).unwrap(), reference[3].1);
+    assert_eq!(std::fs::read(&table).unwrap(), table_before);
+
     // One byte that is not UTF-8: set aside too (not an error on every rerun).
     std::fs::write(&victim, b"{\"spec\": \"\xff\"}").unwrap();
     let report = reproduce_report(&root().join(SPEC), &results, &args);
@@ -355,7 +394,7 @@ fn a_damaged_run_file_is_set_aside_and_retrained() {
     // An unreadable copy in shared-runs/ (here a folder under its name) does not stop a grid
     // under --no-reuse, which never reads it; with reuse it is set aside and the run trains.
     let spec = Spec::load(&root().join(SPEC), Scale::Quick, &root()).unwrap();
-    let record: RunRecord = serde_json::from_slice(&reference[3].1).unwrap();
+    let record = parse_run_file(std::str::from_utf8(&reference[3].1).unwrap()).unwrap();
     let shared = results.join(format!("shared-runs/{}.json", run_hash(&spec, &record.key)));
     std::fs::remove_file(&shared).unwrap();
     std::fs::create_dir_all(&shared).unwrap();

@@ -835,7 +835,7 @@ mod tests {
         std::fs::write(store.path(&seed(4)), b"{\"spec\": \"\xff\"}").unwrap();
         std::fs::create_dir_all(root.join("shared-runs")).unwrap();
         let shared = root.join(format!("shared-runs/{}.json", run_hash(&fig, &seed(2))));
-        std::fs::write(&shared, serde_json::to_string(&record(2)).unwrap()).unwrap();
+        std::fs::write(&shared, crate::store::run_file_text(&record(2))).unwrap();
         let (store, stale) = Store::peek(&root, &fig).unwrap();
         assert_eq!(stale, None);
         let status = grid_status(&store, false, &fig, &runs).unwrap();

@@ -543,6 +543,72 @@ fn other_numerics(record: &RunRecord) -> Option<String> {
     })
 }
 
+/// The name of the digest a run file carries as its last key (see [`run_file_text`]).
+const DIGEST_KEY: &str = "digest";
+
+/// The text of a run file holding `record`: the record's JSON with one more key, `digest`, the
+/// SHA-256 of that JSON (hex). What [`parse_run_file`] checks on every read, so that an edited
+/// or damaged run file is found even where it still parses to possible values.
+pub fn run_file_text(record: &RunRecord) -> String {
+    let json = serde_json::to_string(record).expect("record serialises");
+    let digest = sha256_hex(json.as_bytes());
+    let open = json
+        .strip_suffix('}')
+        .expect("a record serialises as an object");
+    format!("{open},\"{DIGEST_KEY}\":\"{digest}\"}}")
+}
+
+/// The record of a run file's text, checked against the digest it carries: an error if it is
+/// not a run record, carries no digest, or its content does not give its digest.
+pub fn parse_run_file(text: &str) -> Result<RunRecord, String> {
+    read_run_text(text, true)
+}
+
+/// The record of a run file's text; with `digest_required` false a text without a digest (a
+/// record written by hand or by another tool) is taken as it is, one with a digest is still
+/// checked. For readers that analyse what a folder holds (`feedfreq.load_runs`), not for the
+/// store, which requires it.
+pub fn read_run_text(text: &str, digest_required: bool) -> Result<RunRecord, String> {
+    let parse_error = |e: serde_json::Error| format!("does not parse as a run record ({e})");
+    let mut value: serde_json::Value = serde_json::from_str(text).map_err(parse_error)?;
+    let stored = value
+        .as_object_mut()
+        .and_then(|fields| fields.remove(DIGEST_KEY));
+    let record: RunRecord = serde_json::from_value(value).map_err(parse_error)?;
+    let stored = match stored {
+        Some(serde_json::Value::String(s)) => s,
+        Some(other) => return Err(format!("its digest is {other}, not a SHA-256 in hex")),
+        None if digest_required => {
+            return Err(
+                "carries no digest, so its content cannot be checked (written before run files \
+                 carried one, or edited)"
+                    .into(),
+            );
+        }
+        None => return Ok(record),
+    };
+    let computed = sha256_hex(
+        serde_json::to_string(&record)
+            .expect("record serialises")
+            .as_bytes(),
+    );
+    if stored != computed {
+        return Err(format!(
+            "its content does not match its digest (recorded {stored}, content gives \
+             {computed}): changed after it was written"
+        ));
+    }
+    Ok(record)
+}
+
+fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
 /// The record in `path`; `None` if there is no such file.
 fn read_record(path: &Path) -> Result<Option<RunRecord>, StoreError> {
     match parse_record(path)? {
@@ -576,12 +642,10 @@ fn parse_record(path: &Path) -> Result<Option<Result<RunRecord, String>>, StoreE
         ))));
     }
     let bytes = std::fs::read(path).map_err(|e| io(path, e))?;
-    Ok(Some(serde_json::from_slice::<RunRecord>(&bytes).map_err(
-        |e| match std::str::from_utf8(&bytes) {
-            Err(u) => format!("is not UTF-8 text ({u})"),
-            Ok(_) => format!("does not parse as a run record ({e})"),
-        },
-    )))
+    Ok(Some(match std::str::from_utf8(&bytes) {
+        Err(u) => Err(format!("is not UTF-8 text ({u})")),
+        Ok(text) => parse_run_file(text),
+    }))
 }
 
 /// Renames the damaged file `path` to `<file>.rejected-<unix time>` (never deletes it) and
@@ -900,10 +964,10 @@ impl Store {
         })
     }
 
-    /// Saves `record` atomically (a temporary file, then a rename).
+    /// Saves `record` atomically (a temporary file, then a rename), with its digest
+    /// ([`run_file_text`]).
     pub fn save(&self, record: &RunRecord) -> Result<(), StoreError> {
-        let text = serde_json::to_string(record).expect("record serialises");
-        write_atomic(&self.path(&record.key), text.as_bytes())
+        write_atomic(&self.path(&record.key), run_file_text(record).as_bytes())
     }
 
     /// Whether some spec saved the run with hash `run_hash` (in `shared-runs/` or the archive).
@@ -1136,6 +1200,51 @@ mod tests {
         assert_eq!(serde_json::from_str::<RunRecord>(&text).unwrap(), r);
         r.stopped = None;
         assert!(!serde_json::to_string(&r).unwrap().contains("stopped"));
+    }
+
+    #[test]
+    fn a_run_file_carries_its_digest_and_any_edit_is_found() {
+        let spec = spec();
+        let key = spec.runs()[0].clone();
+        let evaluation = Evaluation {
+            failure_rate: 0.5,
+            positioning_error: 0.25,
+            mean_episode_length: 10.0,
+        };
+        let record = RunRecord {
+            spec: spec.name.clone(),
+            spec_hash: spec.hash(),
+            version: crate::VERSION.into(),
+            numerics: crate::NUMERICS_VERSION,
+            key,
+            initial: evaluation,
+            epochs: Vec::new(),
+            stopped: None,
+            learner: None,
+        };
+        let text = run_file_text(&record);
+        assert_eq!(parse_run_file(&text), Ok(record.clone()));
+        // The record's JSON is the file's, with the digest as its last key.
+        let json = serde_json::to_string(&record).unwrap();
+        assert!(text.starts_with(json.trim_end_matches('}')));
+        // An edited value, a removed digest, a digest of another type: each refused.
+        let edited = text.replacen("\"failure_rate\":0.5", "\"failure_rate\":0.75", 1);
+        assert_ne!(edited, text);
+        let got = parse_run_file(&edited).unwrap_err();
+        assert!(got.contains("does not match its digest"), "{got}");
+        assert!(
+            parse_run_file(&json)
+                .unwrap_err()
+                .contains("carries no digest")
+        );
+        assert_eq!(read_run_text(&json, false), Ok(record.clone()));
+        let wrong_type = format!("{},\"digest\":7}}", json.trim_end_matches('}'));
+        assert!(
+            parse_run_file(&wrong_type)
+                .unwrap_err()
+                .contains("not a SHA-256")
+        );
+        assert!(read_run_text(&edited, false).is_err());
     }
 
     #[test]

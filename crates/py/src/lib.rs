@@ -361,7 +361,9 @@ fn runs_csv_of(path: &str) -> PyResult<String> {
     for f in &files {
         let text =
             std::fs::read_to_string(f).map_err(|e| value_error(format!("{}: {e}", f.display())))?;
-        let record: RunRecord = serde_json::from_str(&text)
+        // A digest, where the file carries one, is checked; files without one (written by
+        // hand or another tool) are read as they are.
+        let record: RunRecord = feedfreq_bench_harness::store::read_run_text(&text, false)
             .map_err(|e| value_error(format!("{}: not a run record: {e}", f.display())))?;
         records.push(record);
     }
