@@ -183,6 +183,51 @@ fn the_prediction_is_the_archives_and_an_edited_one_is_refused() {
         err.contains("is not what the archived complexity runs give"),
         "{err}"
     );
+    // In a clone whose history has the prediction edited and committed again (a rule changed
+    // after the sweep, the file regenerated), --check fails on history alone.
+    let clone = scratch.path().join("clone");
+    let git = |dir: &std::path::Path, args: &[&str]| {
+        let out = std::process::Command::new("git")
+            .current_dir(dir)
+            .args(["-c", "user.name=test", "-c", "user.email=test@invalid"])
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "git {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    git(
+        scratch.path(),
+        &[
+            "clone",
+            "--quiet",
+            root.to_str().unwrap(),
+            clone.to_str().unwrap(),
+        ],
+    );
+    let in_clone = clone.join("experiments/tasks/predictions.toml");
+    let text = std::fs::read_to_string(&in_clone).unwrap();
+    std::fs::write(&in_clone, format!("{text}\n")).unwrap();
+    git(
+        &clone,
+        &["commit", "--quiet", "-am", "regenerate the prediction"],
+    );
+    let out = crate::common::xtask()
+        .arg("--root")
+        .arg(&clone)
+        .args(["predict", "--check", "--results"])
+        .arg(&results)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("differs from the version its first commit"),
+        "{err}"
+    );
     // Without --check, an existing file that differs is not rewritten either.
     let out = crate::common::xtask()
         .args(["predict", "--stage"])

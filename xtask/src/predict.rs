@@ -10,7 +10,9 @@
 //! the task's L = 0 sweep runs). The file is written once and committed before any run of the
 //! stage's sweep is archived; the command refuses to change an existing file, and `--check`
 //! fails unless each stage's file is what the archive gives and, where git history is there,
-//! unless the commit that added it precedes every commit that added a batch of its sweep.
+//! unless it is byte for byte the version its first commit added (so a rule changed after the
+//! sweep, with the file regenerated and committed again, fails) and that commit precedes every
+//! commit that added or modified a batch of its sweep.
 
 use crate::{docs, paths, reproduce};
 use anyhow::{Context, Result, bail};
@@ -233,6 +235,11 @@ pub fn run(args: &PredictArgs) -> Result<()> {
         let file = root.join(&stage.predictions);
         let now = std::fs::read_to_string(&file).ok();
         if args.check {
+            // History first: a file edited and committed again, even one that today's code
+            // gives (a rule changed after the sweep, the file regenerated), is refused.
+            if now.is_some() {
+                check_history(&root, &stage.predictions, &archived)?;
+            }
             match now {
                 None => bail!(
                     "{} does not exist; `cargo xtask predict` writes it",
@@ -245,7 +252,6 @@ pub fn run(args: &PredictArgs) -> Result<()> {
                 ),
                 Some(_) => {}
             }
-            check_history(&root, &stage.predictions, &archived)?;
             eprintln!("{} is the archive's prediction", file.display());
             continue;
         }
@@ -281,8 +287,9 @@ fn sweep_name(path: &Path) -> Result<String> {
     Ok(named.name)
 }
 
-/// Where git history is there: the commit that first added the prediction file is an ancestor
-/// of every commit that added a file under the sweep's archive folder.
+/// Where git history is there: the prediction file is byte for byte the version its first
+/// commit added, and that commit is an ancestor of every commit that added or modified a file
+/// under the sweep's archive folder.
 fn check_history(root: &Path, predictions: &str, archived: &str) -> Result<()> {
     let git = |args: &[&str]| -> Option<String> {
         let out = std::process::Command::new("git")
@@ -308,8 +315,23 @@ fn check_history(root: &Path, predictions: &str, archived: &str) -> Result<()> {
     let Some(prediction) = added.lines().next().map(str::to_owned) else {
         bail!("{predictions} is not committed: commit it before archiving any sweep run");
     };
+    let first = std::process::Command::new("git")
+        .current_dir(root)
+        .args(["show", &format!("{prediction}:{predictions}")])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| o.stdout);
+    let now = std::fs::read(root.join(predictions)).ok();
+    if first.is_none() || first != now {
+        bail!(
+            "{predictions} differs from the version its first commit {prediction} added: a \
+             prediction is never edited after its commit, not even to what today's code gives; \
+             restore it with `git checkout {prediction} -- {predictions}`"
+        );
+    }
     let batches =
-        git(&["log", "--format=%H", "--diff-filter=A", "--", archived]).unwrap_or_default();
+        git(&["log", "--format=%H", "--diff-filter=AM", "--", archived]).unwrap_or_default();
     for commit in batches.lines() {
         let ok = std::process::Command::new("git")
             .current_dir(root)
@@ -318,8 +340,8 @@ fn check_history(root: &Path, predictions: &str, archived: &str) -> Result<()> {
             .is_ok_and(|s| s.success());
         if !ok || commit == prediction {
             bail!(
-                "commit {commit} added sweep runs under {archived} but does not come after \
-                 {prediction}, the commit that added {predictions}"
+                "commit {commit} added or changed sweep runs under {archived} but does not come \
+                 after {prediction}, the commit that added {predictions}"
             );
         }
     }
