@@ -372,22 +372,41 @@ pub fn io(path: &Path, e: impl std::fmt::Display) -> StoreError {
 /// Writes `bytes` to `path` via a temporary file in the same folder and a rename, with the
 /// temporary's data flushed to the disk (`fsync`) before the rename and the folder's entry after
 /// it, so that a power loss leaves the old file or the new one, never a renamed file whose data
-/// never reached the disk. The cost is in docs/RELIABILITY.md ("Atomic writes").
+/// never reached the disk. For what cannot be had again without training: a trained run, a
+/// manifest, an archive batch. The cost is in docs/RELIABILITY.md ("Atomic writes").
 ///
 /// A process killed between the two leaves its temporary `<name>.tmp.<pid>`: the next whole-grid
 /// [`Store::lock`] removes those of the grid's folder. One in `shared-runs/` stays (other
 /// grids may be writing there); nothing reads it.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+    write_via_temporary(path, bytes, true)
+}
+
+/// [`write_atomic`] without the flushes: a reader still finds the old file or the new one,
+/// but a power loss may leave neither. For files made again from durable ones: analysis
+/// outputs (tables, figures), a run copied from `shared-runs/` or the archive, a shared copy of
+/// a finished run. (An analysis of the archive writes tens of thousands of them; flushing each
+/// would add about 0.5 ms per file.)
+pub fn write_replaceable(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+    write_via_temporary(path, bytes, false)
+}
+
+fn write_via_temporary(path: &Path, bytes: &[u8], flush: bool) -> Result<(), StoreError> {
     use std::io::Write;
     let dir = path.parent().expect("store paths have a parent");
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     let tmp = path.with_extension(format!("{TEMPORARY}.{}", std::process::id()));
     let mut file = std::fs::File::create(&tmp).map_err(|e| io(&tmp, e))?;
     file.write_all(bytes).map_err(|e| io(&tmp, e))?;
-    file.sync_all().map_err(|e| io(&tmp, e))?;
+    if flush {
+        file.sync_all().map_err(|e| io(&tmp, e))?;
+    }
     drop(file);
     std::fs::rename(&tmp, path).map_err(|e| io(path, e))?;
-    sync_folder(dir)
+    if flush {
+        sync_folder(dir)?;
+    }
+    Ok(())
 }
 
 /// Flushes a folder's entries (a rename in it) to the disk. On Unix a folder opens read-only and
@@ -1087,7 +1106,7 @@ impl Store {
         }
         let path = self.path(key);
         let bytes = std::fs::read(&path).map_err(|e| io(&path, e))?;
-        write_atomic(&shared, &bytes)
+        write_replaceable(&shared, &bytes)
     }
 
     fn shared_path(&self, run_hash: &str) -> PathBuf {
@@ -1096,7 +1115,8 @@ impl Store {
 
     /// Saves another spec's copy of a run as `key` of this store.
     pub fn adopt(&self, key: &RunKey, shared: RunRecord) -> Result<(), StoreError> {
-        self.save(&self.record(key.clone(), shared.initial, shared.epochs, shared.stopped))
+        let record = self.record(key.clone(), shared.initial, shared.epochs, shared.stopped);
+        write_replaceable(&self.path(key), run_file_text(&record).as_bytes())
     }
 
     /// A record for `key` of this store's spec.

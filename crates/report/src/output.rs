@@ -3,7 +3,7 @@
 //! analyses here and the table targets of `xtask` (Tables 1 and 2) report their files alike.
 
 use feedfreq_bench_harness::spec::{Format, Spec};
-use feedfreq_bench_harness::store::{StoreError, write_atomic};
+use feedfreq_bench_harness::store::{StoreError, write_replaceable};
 use std::path::{Path, PathBuf};
 
 /// Writes a spec's files, each only in the formats its `outputs` asks for, and remembers what it
@@ -33,7 +33,7 @@ impl Writer {
     /// format.
     pub fn write(&mut self, path: &Path, text: &str) -> Result<(), StoreError> {
         if self.wants(path) {
-            write_atomic(path, text.as_bytes())?;
+            write_replaceable(path, text.as_bytes())?;
             self.files.push(path.to_path_buf());
         }
         Ok(())
