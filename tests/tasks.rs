@@ -170,18 +170,24 @@ fn the_prediction_is_the_archives_and_an_edited_one_is_refused() {
     let edited = committed.replacen(first, "ask_likelihood = 0.99", 1);
     assert_ne!(edited, committed);
     std::fs::write(stage.join("predictions.toml"), edited).unwrap();
-    let out = crate::common::xtask()
-        .args(["predict", "--check", "--stage"])
-        .arg(&stage)
-        .arg("--results")
-        .arg(&results)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{err}");
-    assert!(
-        err.contains("is not what the archived complexity runs give"),
-        "{err}"
+    // `xtask <args> predict --check <more> --results ...` fails, saying `want`.
+    let refused = |args: &[&std::ffi::OsStr], more: &[&std::ffi::OsStr], want: &str| {
+        let out = crate::common::xtask()
+            .args(args)
+            .args(["predict", "--check"])
+            .args(more)
+            .arg("--results")
+            .arg(&results)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{err}");
+        assert!(err.contains(want), "want `{want}` in {err}");
+    };
+    refused(
+        &[],
+        &["--stage".as_ref(), stage.as_os_str()],
+        "is not what the archived complexity runs give",
     );
     // In a clone whose history has the prediction edited and committed again (a rule changed
     // after the sweep, the file regenerated), --check fails on history alone.
@@ -215,18 +221,10 @@ fn the_prediction_is_the_archives_and_an_edited_one_is_refused() {
         &clone,
         &["commit", "--quiet", "-am", "regenerate the prediction"],
     );
-    let out = crate::common::xtask()
-        .arg("--root")
-        .arg(&clone)
-        .args(["predict", "--check", "--results"])
-        .arg(&results)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{err}");
-    assert!(
-        err.contains("differs from the version its first commit"),
-        "{err}"
+    refused(
+        &["--root".as_ref(), clone.as_os_str()],
+        &[],
+        "differs from the version its first commit",
     );
     // Without --check, an existing file that differs is not rewritten either.
     let out = crate::common::xtask()
