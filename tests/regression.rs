@@ -280,23 +280,6 @@ fn figures_refuse_what_the_archive_cannot_give_and_say_which_runs_lack() {
     );
 }
 
-/// docs/RESULTS.md is the verdict this code computes from the archive (`cargo xtask docs`
-/// rewrites it): a change to a check, the analysis or the archive that moves a number of it
-/// cannot land without the document.
-#[test]
-#[ignore = "archive tier: cargo xtask check"]
-fn the_results_document_is_the_archives_verdict() {
-    let scratch = Scratch::new("results-doc");
-    let out = xtask()
-        .args(["docs", "--check", "--results"])
-        .arg(scratch.path())
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
-    assert!(stderr.contains("is the archive's verdict"), "{stderr}");
-}
-
 /// The first number after `prefix` in `text`.
 fn number_after(text: &str, prefix: &str) -> Option<usize> {
     let rest = &text[text.find(prefix)? + prefix.len()..];
@@ -530,15 +513,28 @@ fn spec_inputs(path: &std::path::Path) -> Vec<String> {
 /// row is a line of FILE with `{spec}` read as that name, and the header is the document's own.
 /// After `<!-- output: SPEC FILE | LABEL -->` each row is `` | `COLUMN` | VALUE | ``: VALUE is
 /// the cell of FILE's row LABEL under the heading COLUMN, in whichever of its tables has that
-/// column. A number of such a table cannot outlive the archive or the analysis that gave it. The
-/// quoted specs are analysed once each, by depth of what they read, on parallel threads.
+/// column. A number of such a table cannot outlive the archive or the analysis that gave it.
+/// Before the quotes, docs/RESULTS.md is checked (`cargo xtask docs --check`), into the same
+/// folder: the quoted specs it did not analyse are analysed once each, by depth of what they
+/// read, on parallel threads.
 #[test]
 #[ignore = "archive tier: cargo xtask check"]
-fn the_documents_quoted_tables_are_the_archives() {
+fn the_results_document_and_the_quoted_tables_are_the_archives() {
     use std::collections::{BTreeMap, BTreeSet};
     use std::path::PathBuf;
     let specs = specs_by_name();
     let scratch = Scratch::new("doc-tables");
+    // docs/RESULTS.md first (`cargo xtask docs` rewrites it): a change to a check, the analysis
+    // or the archive that moves a number of it cannot land without the document. Its analyses
+    // of every spec, into this folder, are the quoted tables' too.
+    let out = xtask()
+        .args(["docs", "--check", "--results"])
+        .arg(scratch.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("is the archive's verdict"), "{stderr}");
     // A spec as a marker or a row names it (a `name` or a path) → its path and `name`.
     let resolve = |spec: &str| -> (PathBuf, String) {
         let path = if spec.ends_with(".toml") {
@@ -682,10 +678,13 @@ fn the_documents_quoted_tables_are_the_archives() {
     let deepest = depth.values().map(|(d, _)| *d).max().unwrap_or(0);
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
     for level in 0..=deepest {
+        // A spec `docs --check` analysed above has its outputs there already.
         let paths: Vec<&PathBuf> = depth
-            .values()
-            .filter(|(d, _)| *d == level)
-            .map(|(_, p)| p)
+            .iter()
+            .filter(|(name, (d, _))| {
+                *d == level && !scratch.path().join(name).join("paper/runs.csv").is_file()
+            })
+            .map(|(_, (_, p))| p)
             .collect();
         let next = std::sync::atomic::AtomicUsize::new(0);
         std::thread::scope(|s| {
