@@ -622,10 +622,7 @@ pub fn read_run_text(text: &str, digest_required: bool) -> Result<RunRecord, Str
 
 fn sha256_hex(bytes: &[u8]) -> String {
     use sha2::Digest;
-    sha2::Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    crate::archive::columns::hex(&sha2::Sha256::digest(bytes))
 }
 
 /// The record in `path`; `None` if there is no such file.

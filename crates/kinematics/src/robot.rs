@@ -429,16 +429,18 @@ fn compile(
         // file that leaves it out is held to the same bound as one that states it, here,
         // before anything is measured.
         if entry.steps_max.is_none() {
-            let (widest, range) = active
+            let widest = active
                 .iter()
-                .map(|&j| {
-                    let (lo, hi) = chain.limits()[j];
-                    (j, hi - lo)
+                .copied()
+                .max_by(|&a, &b| {
+                    let range = |j: usize| chain.limits()[j].1 - chain.limits()[j].0;
+                    range(a).total_cmp(&range(b))
                 })
-                .fold((active[0], 0.0), |a, b| if b.1 > a.1 { b } else { a });
+                .expect("a task moves at least one joint");
+            let (lo, hi) = chain.limits()[widest];
+            let range = hi - lo;
             let derived = boundary::steps_max_rule(range / crate::condition::MAX_DISPLACEMENT);
             if derived as usize > MAX_STEPS_MAX {
-                let (lo, hi) = chain.limits()[widest];
                 return Err(at(format!(
                     "Steps_max by Table 1's rule would be {derived}, above the {MAX_STEPS_MAX} \
                      allowed: joint `{}` ranges over [{lo}, {hi}] ({range} rad); narrow its \
